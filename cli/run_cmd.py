@@ -76,7 +76,9 @@ def run(
             stdout.print(f"  [{'x' if verdict.passed else ' '}] {verdict.name}: {verdict.detail}")
         stdout.print("  order: " + ", ".join(report.order))
         if report.teaching_time:
-            stdout.print(f"  taught during the run: {report.teaching_time:.1f} s from 'teach' to 'done'")
+            rounds = report.teaching_rounds
+            spans = "" if len(rounds) < 2 else " in " + ", ".join(f"{a:.1f}-{b:.1f} s" for a, b in rounds)
+            stdout.print(f"  taught during the run: {report.teaching_time:.1f} s from 'teach' to 'done'{spans}")
         for subtask in report.subtasks:
             if subtask.start is not None and subtask.end is not None:
                 stdout.print(f"  {subtask.name:<18} {subtask.start:7.2f} -> {subtask.end:7.2f} s "

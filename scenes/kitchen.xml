@@ -91,7 +91,9 @@
     <numeric name="proximity:water" data="0.25"/>
     <numeric name="proximity:coffee" data="0.25"/>
     <numeric name="proximity:spoon" data="0.20"/>
-    <numeric name="place:cap" data="0.28 0.36 -0.55 -0.45 0 360"/>
+    <!-- A loose cap lies in the person's far corner, where they set it down after uncapping: out of the arm's
+         paths (near the table's front edge the jar's return swept it off the table). -->
+    <numeric name="place:cap" data="0.90 0.98 0.42 0.52 0 360"/>
     <numeric name="place:cup" data="0.58 0.70 -0.10 0.10 0 360"/>
     <numeric name="place:water" data="0.50 0.68 0.16 0.34 0 360"/>
     <numeric name="place:coffee" data="0.50 0.68 -0.34 -0.16 0 360"/>

@@ -75,6 +75,11 @@ class Say:
 
 
 @dataclass(frozen=True)
+class WaitUntilAsked:
+    """Let go of the arm and wait until the robot asks to be taught (incremental teaching, between rounds)."""
+
+
+@dataclass(frozen=True)
 class Hand:
     """A co-worker hand action on ``obj``; ``target`` is the cup for ``pour``, the frame for ``move``."""
 
@@ -86,7 +91,7 @@ class Hand:
     """``None``: the co-worker's default duration for this action."""
 
 
-Action = Move | Tilt | Pause | Say | Hand
+Action = Move | Tilt | Pause | Say | Hand | WaitUntilAsked
 
 
 @dataclass(frozen=True)
@@ -145,7 +150,9 @@ class DemoScript:
                 )
 
 
-_VERB_OF: dict[type, str] = {Move: "move", Tilt: "tilt", Pause: "pause", Say: "say", Hand: "hand"}
+_VERB_OF: dict[type, str] = {
+    Move: "move", Tilt: "tilt", Pause: "pause", Say: "say", Hand: "hand", WaitUntilAsked: "wait"
+}
 
 
 def _names_of(action: Action) -> tuple[str, ...]:
@@ -299,13 +306,17 @@ def _hand(c: _Line) -> Hand:
 
 
 def _step(c: _Line) -> Action:
-    verb = c.keyword("move", "tilt", "pause", "say", "hand")
+    verb = c.keyword("move", "tilt", "pause", "say", "hand", "wait")
     if verb == "move":
         return _move(c)
     if verb == "tilt":
         return _tilt(c)
     if verb == "pause":
         return Pause(c.number("a duration in seconds", positive=True))
+    if verb == "wait":
+        c.keyword("until")
+        c.keyword("asked")
+        return WaitUntilAsked()
     if verb == "say":
         words = [c.take("the words to say").text]
         while c.peek() is not None:

@@ -57,7 +57,9 @@ class RunReport:
     wm_dump: str
     seed: int
     teaching_time: float = 0.0
-    """Sim s from ``teach`` to ``done`` when the robot was taught during the run."""
+    """Sim s from ``teach`` to ``done`` when the robot was taught during the run (summed over rounds)."""
+    teaching_rounds: tuple[tuple[float, float], ...] = ()
+    """``(teach, done)`` sim s of each teaching round during the run, in order."""
     diff: str = ""
     """What the run's teaching wrote into the task file (or library), as a unified diff."""
 
@@ -79,6 +81,7 @@ class RunReport:
             ],
             "order": list(self.order),
             "teaching_time_s": round(self.teaching_time, 3),
+            "teaching_rounds": [[round(start, 3), round(end, 3)] for start, end in self.teaching_rounds],
             "verdicts": [
                 {"name": v.name, "passed": v.passed, "value": None if v.value is None else round(v.value, 4),
                  "detail": v.detail}
@@ -194,5 +197,6 @@ def run_task(
         wm_dump=session.supervisor.dump_text(),
         seed=seed,
         teaching_time=teaching_time(session.observer, finished),
+        teaching_rounds=tuple((start, finished if end is None else end) for start, end in session.observer.teach_rounds),
         diff=diff,
     )

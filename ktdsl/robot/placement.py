@@ -81,11 +81,14 @@ def sample_placement(
     mount_xy: np.ndarray,
     min_gap: float = MIN_GAP,
     reach: tuple[float, float] = REACH,
+    unreached: frozenset[str] = frozenset(),
 ) -> dict[str, Pose2D]:
     """Draw every ranged object's pose so footprints keep ``min_gap`` apart and origins stay in ``reach``.
 
     mount_xy : array, shape (2,)
         The robot mount's position on the table plane.
+    unreached : objects the robot never handles (a loose cap, which the person puts on and takes
+        off): they may lie out of its reach, away from its paths.
 
     Objects are drawn in sorted name order from one generator, so a seed gives one layout on every machine.
     """
@@ -94,7 +97,8 @@ def sample_placement(
     for _ in range(MAX_TRIES):
         placed: dict[str, Pose2D] = {}
         for name in names:
-            pose = _draw_one(rng, ranges[name], radii[name], placed, radii, mount_xy, min_gap, reach)
+            limits = (0.0, np.inf) if name in unreached else reach
+            pose = _draw_one(rng, ranges[name], radii[name], placed, radii, mount_xy, min_gap, limits)
             if pose is None:
                 break
             placed[name] = pose

@@ -97,6 +97,8 @@ class SimRobotManager:
         # person's hand) is no longer available to the robot (paper Sect. 5.3).
         self._rest_height = {name: float(pose.pos[2]) for name, pose in self.perception.poses.items()}
         self._away: set[str] = set()
+        self._resting_pose: dict[str, np.ndarray] = {}
+        """Where each object was last seen at rest: motions framed on one carried off by the person aim there."""
         base = self.arm_model.base_pose
         self._base_rotation = base.rotation.copy()
 
@@ -217,11 +219,17 @@ class SimRobotManager:
             elif not lifted and name in self._away:
                 self._away.discard(name)
                 self._events.append(Percept("returned", name))
+            if not lifted:
+                self._resting_pose[name] = np.concatenate([pose.pos, pose.quat])
 
     def _perceived_pose(self, name: str) -> np.ndarray:
         """The pose whose goal frame holds ``name``'s goals: its own, or its reach frame if it is round."""
-        pose = self.perception.pose(name)
-        raw = np.concatenate([pose.pos, pose.quat])
+        if name in self._away:
+            # Chasing an object in the person's hand would be unsafe; where it stood is what the motion knew.
+            raw = self._resting_pose[name]
+        else:
+            pose = self.perception.pose(name)
+            raw = np.concatenate([pose.pos, pose.quat])
         return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
 
     def _observe_demonstration(self) -> None:

@@ -43,15 +43,15 @@ class TimingObserver:
     subtasks: dict[str, SubtaskTiming] = field(default_factory=dict)
     order: list[str] = field(default_factory=list)
     """Subtasks in the order they started (abstract and concrete, e.g. add(water), take(water), ...)."""
-    teach_start: float | None = None
-    teach_end: float | None = None
+    teach_rounds: list[list[float | None]] = field(default_factory=list)
+    """``[start, end]`` sim s of each teaching round, ``teach`` to ``done`` (end ``None`` while it lasts)."""
 
     def after_tick(self, supervisor: Supervisor, now: float) -> None:
-        if supervisor.mode is Mode.TEACH:
-            if self.teach_start is None:
-                self.teach_start = now
-        elif self.teach_start is not None and self.teach_end is None:
-            self.teach_end = now
+        teaching = bool(self.teach_rounds) and self.teach_rounds[-1][1] is None
+        if supervisor.mode is Mode.TEACH and not teaching:
+            self.teach_rounds.append([now, None])
+        elif supervisor.mode is not Mode.TEACH and teaching:
+            self.teach_rounds[-1][1] = now
         wm = supervisor.wm
         active = set()
         for node in supervisor.running.values():
@@ -134,7 +134,7 @@ class Session:
                 if self.supervisor.mode in (Mode.TEACH, Mode.WAITING_FOR_TEACHING):
                     self.teacher_joined = True
                 if self.teacher_joined and not teacher.done:
-                    for utterance in teacher.step():
+                    for utterance in teacher.step(asked=self.supervisor.mode is Mode.WAITING_FOR_TEACHING):
                         self.robot.hear(to_speech(utterance.text))
                 elif self.teacher_joined:
                     teacher.release()

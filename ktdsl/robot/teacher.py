@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.demo_script import AXES, WORLD, DemoScript, Hand, Move, Pause, Say, Step, Tilt
+from ktdsl.robot.demo_script import AXES, WORLD, DemoScript, Hand, Move, Pause, Say, Step, Tilt, WaitUntilAsked
 from ktdsl.robot.min_jerk import MinJerkSegment, PoseSample, quat_conj, quat_from_rpy, quat_log, quat_mul, rotate
 
 if TYPE_CHECKING:
@@ -149,10 +149,13 @@ class SimulatedTeacher:
             if self.body_id < 0:
                 bodies = sorted(model.body(i).name for i in range(1, model.nbody) if model.body(i).name)
                 raise RobotError(f"no body named {body!r} for the teacher's hand; bodies: {', '.join(bodies)}")
-        kinds: tuple[type, ...] = (Move, Tilt, Pause, Say) if coworker is None else (Move, Tilt, Pause, Say, Hand)
+        kinds: tuple[type, ...] = (Move, Tilt, Pause, Say, WaitUntilAsked)
+        if coworker is not None:
+            kinds = (*kinds, Hand)
         script.check_kinds(kinds, "teacher" if coworker is None else "teacher and co-worker")
         self.coworker = coworker
         self._waiting = False
+        self._awaiting_request = False
         script.check_objects(free_bodies(model))
         self.pose_of = pose_of if pose_of is not None else body_pose_lookup(model, data)
         self.base = np.zeros(3) if base is None else np.asarray(base, dtype=float)
@@ -181,8 +184,11 @@ class SimulatedTeacher:
             and self.data.time - self._t0 >= self._segment_end - 1e-12
         )
 
-    def step(self) -> list[Utterance]:
-        """Set the teacher's wrench for this control step; return what was said since the last call."""
+    def step(self, asked: bool = False) -> list[Utterance]:
+        """Set the teacher's wrench for this control step; return what was said since the last call.
+
+        ``asked``: whether the robot is asking to be taught now (ends a ``wait until asked``).
+        """
         m, d = self.model, self.data
         if self._t0 is None:
             self._t0 = d.time
@@ -196,6 +202,9 @@ class SimulatedTeacher:
                 # The teacher goes on once the co-worker's hand has finished.
                 self._waiting = False
                 self._segment_end = t
+        if self._awaiting_request and asked:
+            self._awaiting_request = False
+            self._segment_end = t
         while self._next < len(self.script.steps) and t >= self._segment_end - 1e-12:
             step = self.script.steps[self._next]
             if step.at is not None and step.at > self._segment_end + 1e-12:
@@ -228,6 +237,12 @@ class SimulatedTeacher:
             assert self.coworker is not None
             self.coworker.perform(a)
             self._waiting = True
+            self._hold_until(p0, q0, np.inf)
+            return []
+        if isinstance(a, WaitUntilAsked):
+            # The robot drives the arm meanwhile; the hand takes it again, wherever it is, at the next move.
+            self._awaiting_request = True
+            self.hand_on = False
             self._hold_until(p0, q0, np.inf)
             return []
         v = self.variability

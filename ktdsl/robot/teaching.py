@@ -306,9 +306,8 @@ def _teach_from_recording(program, ltm, replay, on_progress):
 
 
 def teaching_time(observer: TimingObserver, now: float) -> float:
-    if observer.teach_start is None:
-        return 0.0
-    return (observer.teach_end if observer.teach_end is not None else now) - observer.teach_start
+    """Sim s spent teaching: every round from ``teach`` to ``done`` (one unless taught incrementally)."""
+    return sum((now if end is None else end) - start for start, end in observer.teach_rounds)
 
 
 def _learned_segments(ltm: LTM) -> list[LearnedSegment]:
@@ -349,8 +348,8 @@ class _Recorder:
     def done(self) -> bool:
         return self.teacher.done
 
-    def step(self) -> list[Utterance]:
-        said = self.teacher.step()
+    def step(self, asked: bool = False) -> list[Utterance]:
+        said = self.teacher.step(asked)
         self.speech.extend((u.time, u.text) for u in said)
         self._said = self._said or bool(said)
         return said

@@ -176,6 +176,16 @@ def _welded(spec: mujoco.MjSpec) -> set[str]:
     }
 
 
+def _weldable_riders(spec: mujoco.MjSpec, objects: tuple[str, ...]) -> frozenset[str]:
+    """Objects that a scene weld, active or not, can fix onto another object (a cap onto its bottle)."""
+    return frozenset(
+        eq.name2
+        for eq in spec.equalities
+        if eq.type == mujoco.mjtEq.mjEQ_WELD and eq.objtype == mujoco.mjtObj.mjOBJ_BODY
+        and eq.name1 in objects and eq.name2 in objects
+    )
+
+
 def weld_riders(spec: mujoco.MjSpec, placed: tuple[str, ...]) -> dict[str, str]:
     """Bodies welded (by an active weld) to a placed body and not placed themselves: rider -> host."""
     riders: dict[str, str] = {}
@@ -270,7 +280,7 @@ def compose_spec(
         ranges.pop(rider, None)
     radii = _footprints(str(Path(scene_path).resolve()), Path(scene_path).stat().st_mtime_ns, tuple(ranges))
     mount = np.array(spec.site(MOUNT_SITE).pos[:2]) if spec.site(MOUNT_SITE) is not None else np.zeros(2)
-    layout = placing.sample_placement(ranges, radii, seed, mount)
+    layout = placing.sample_placement(ranges, radii, seed, mount, unreached=_weldable_riders(spec, objects))
     placing.apply_placement(spec, layout, weld_riders(spec, tuple(layout)))
     filled: dict[str, tuple[str, ...]] = {}
     if particles:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import Enum
 
-from ktdsl.grammar.model import And, Condition, Const
+from ktdsl.grammar.model import And, Condition, Const, Term
 from ktdsl.runtime.dump import dump_json_text, dump_text
 from ktdsl.runtime.interface import (
     ControlMode,
@@ -21,6 +21,7 @@ from ktdsl.runtime.interface import (
 from ktdsl.runtime.ltm import LTM, NodeKind, segment_done_var, segment_head
 from ktdsl.runtime.rules import START, WorldRules, occurrence, speech_words
 from ktdsl.runtime.state import StateVariables
+from ktdsl.runtime.terms import condition_text
 from ktdsl.runtime.wm import Resource, WMNode, WorkingMemory
 
 GRIPPER_WORDS = frozenset({"open", "close"})
@@ -61,7 +62,7 @@ class Supervisor:
         self.mode = mode
         self.state = StateVariables()
         self.wm = WorkingMemory(ltm, self.state)
-        self.rules = WorldRules(ltm.rules, self.state, self.wm.assign)
+        self.rules = WorldRules(ltm.rules, self.state, self._assign_to_person)
         self.running: dict[Resource, WMNode] = {}
         self.diagnostics: list[Diagnostic] = []
         self.trace: list[str] = []
@@ -86,7 +87,9 @@ class Supervisor:
         self._collect_completions(now)
         for event in self.port.poll():
             self._handle(event, now)
-        self.wm.update(now, self.port.distances(), deallocate=self.mode is not Mode.TEACH)
+        for accomplished in self.wm.update(now, self.port.distances(), deallocate=self.mode is not Mode.TEACH):
+            if accomplished.kind is NodeKind.ABSTRACT:
+                self._settle_segments(accomplished.instance)
         self._announce_human_turns(now)
         if self.mode is Mode.WAITING_FOR_TEACHING and self._waiting is not None:
             i = self._waiting.id
@@ -168,6 +171,27 @@ class Supervisor:
         self._log(now, [f"segment {node.text} -> {winner.text} (e={self.wm.emphasis(winner):.3f})"])
         # The person performed the motion, so the segment is done as soon as it is allocated.
         self.state.set(node.post.text)
+
+    def _assign_to_person(self, behaviour: Term) -> None:
+        """A hand-over (``i add water``): the person does ``behaviour``, so the robot's chain skips its segments."""
+        for node in self.wm.assign(behaviour):
+            if node.kind is NodeKind.ABSTRACT:
+                self._settle_segments(node.instance)
+
+    def _settle_segments(self, subtask: Term) -> None:
+        """Count every segment taught for ``subtask`` (accomplished, or handed to the person) as done.
+
+        A subtask that starts near an object is chained to the segment shown before it, often the
+        last one of another subtask (the paper's Sect. 4.2). When the person does that other subtask
+        (``i add water``), or its effect already holds, its segments never run, and without this the
+        chained subtask would wait for them forever.
+        """
+        for child, _ in self.ltm.resolve(subtask).children:
+            expansion = self.ltm.resolve(child)
+            if expansion.kind is NodeKind.SEGMENT:
+                self.state.set(condition_text(expansion.post))
+            elif expansion.kind is NodeKind.ABSTRACT:
+                self._settle_segments(child)
 
     def _trailing_subtask(self, segment: Segment) -> WMNode | None:
         """The subtask a segment continues after that subtask's post-condition was met, if it does.

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 
 from ktdsl.errors import KtError, KtSemanticError, KtSyntaxError
-from ktdsl.robot.demo_script import Hand, Move, Pause, Say, Tilt, load_script, parse_script
+from ktdsl.robot.demo_script import Hand, Move, Pause, Say, Tilt, WaitUntilAsked, load_script, parse_script
 from ktdsl.robot.world import load_scene_spec, scene_objects
 
 DEMO = """\
@@ -19,6 +19,7 @@ move 1.0 to spoon offset -0.03 0 0.012 rpy 180 0 90 in object
 tilt 3.0 130 axis x pivot -0.1 0 0
 pause 0.5
 say Close
+wait until asked
 """
 
 
@@ -35,8 +36,9 @@ def test_demo_steps_parse_into_actions_with_lines():
         Tilt(3.0, 130.0, "x", (-0.1, 0.0, 0.0)),
         Pause(0.5),
         Say("close"),
+        WaitUntilAsked(),
     ]
-    assert [s.location.line for s in script.steps] == [2, 3, 4, 5, 6, 7, 8, 9, 10]
+    assert [s.location.line for s in script.steps] == [2, 3, 4, 5, 6, 7, 8, 9, 10, 11]
     assert script.objects() == {"water", "spoon"}
 
 
@@ -61,7 +63,9 @@ def test_scenario_steps_with_times():
         ("move 2 to water offset 0 0", 27, "expected offset z, found the end of the line"),
         ("move 2 into water", 8, "expected 'to' or 'by', found 'into'"),
         ("move -1 to water", 6, "must be positive"),
-        ("jump 2", 1, "expected 'move' or 'tilt' or 'pause' or 'say' or 'hand', found 'jump'"),
+        ("jump 2", 1, "expected 'move' or 'tilt' or 'pause' or 'say' or 'hand' or 'wait', found 'jump'"),
+        ("wait 2", 6, "expected 'until', found '2'"),
+        ("wait until told", 12, "expected 'asked', found 'told'"),
         ("pause 1 2", 9, "unexpected '2' at the end of the step"),
         ("tilt 2 130 axis w", 17, "expected 'x' or 'y' or 'z' or 'tool' or 'tool-x' or 'tool-y', found 'w'"),
         ("move 1 to spoon in tool", 20, "expected 'object', found 'tool'"),

@@ -35,7 +35,8 @@ def test_seeds_0_to_99_are_collision_free_spaced_and_reachable():
         names = sorted(world.placement)
         for i, a in enumerate(names):
             pa = world.placement[a]
-            assert REACH[0] <= np.hypot(pa.x, pa.y) <= REACH[1]
+            # The loose cap is the person's to handle, so it lies in their corner, out of the arm's reach.
+            assert a == "cap" or REACH[0] <= np.hypot(pa.x, pa.y) <= REACH[1], (seed, a)
             for b in names[i + 1 :]:
                 pb = world.placement[b]
                 assert np.hypot(pa.x - pb.x, pa.y - pb.y) >= radii[a] + radii[b] + MIN_GAP - 1e-12, (seed, a, b)
@@ -81,13 +82,21 @@ def test_an_unreachable_object_is_reported():
 def test_sampler_is_deterministic_and_respects_ranges():
     ranges = read_ranges(load_scene_spec(SCENE))
     radii = {name: 0.05 for name in ranges}
-    a = sample_placement(ranges, radii, seed=11, mount_xy=np.zeros(2))
-    assert a == sample_placement(ranges, radii, seed=11, mount_xy=np.zeros(2))
-    assert a != sample_placement(ranges, radii, seed=12, mount_xy=np.zeros(2))
+    loose = frozenset({"cap"})
+    a = sample_placement(ranges, radii, seed=11, mount_xy=np.zeros(2), unreached=loose)
+    assert a == sample_placement(ranges, radii, seed=11, mount_xy=np.zeros(2), unreached=loose)
+    assert a != sample_placement(ranges, radii, seed=12, mount_xy=np.zeros(2), unreached=loose)
     for name, pose in a.items():
         box = ranges[name]
         assert box.x[0] <= pose.x <= box.x[1] and box.y[0] <= pose.y <= box.y[1]
         assert box.yaw[0] <= pose.yaw <= box.yaw[1]
+
+
+def test_objects_the_robot_never_handles_may_lie_out_of_its_reach():
+    far = {"cap": PlacementRange((0.95, 0.95), (0.5, 0.5), (0.0, 0.0))}
+    with pytest.raises(RobotError, match="no collision-free placement"):
+        sample_placement(far, {"cap": 0.02}, seed=0, mount_xy=np.zeros(2))
+    assert sample_placement(far, {"cap": 0.02}, seed=0, mount_xy=np.zeros(2), unreached=frozenset({"cap"}))["cap"].x == 0.95
 
 
 def test_impossible_ranges_are_an_error():

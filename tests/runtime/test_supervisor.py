@@ -16,7 +16,15 @@ from ktdsl.runtime.supervisor import Mode, Supervisor
 from ktdsl.runtime.terms import term_text
 from ktdsl.runtime.wm import Status
 from tests.runtime.build import COFFEE, POURING, grip, human_task, ltm, rule, say, schema, seg
-from tests.runtime.scenarios import POURING_DISTANCES, add_demo, learned_coffee, teach_coffee, teach_pouring
+from tests.runtime.scenarios import (
+    COFFEE_TABLE,
+    POURING_DISTANCES,
+    add_demo,
+    learned_coffee,
+    near,
+    teach_coffee,
+    teach_pouring,
+)
 
 TASKS = Path(__file__).resolve().parents[2] / "tasks"
 
@@ -338,3 +346,29 @@ def test_a_motion_cut_after_the_grasp_is_finished_before_the_next_subtask_that_c
     assert robot.dispatched == ["foa1(water)", "noa2(water)", "grip3(close)", "noa4(water)", "noa5(cup)",
                                 "grip6(open)"]
     assert sup.mode is Mode.DONE
+
+
+def test_a_subtask_chained_to_one_the_person_did_still_runs():
+    """take(coffee) was taught starting near the cup, so it is chained to pour(water)'s last segment.
+
+    When the person takes add(water) over, that segment never runs; the handed-over subtask's segments
+    count as done, so the robot switches to the coffee at once (otherwise it waits forever).
+    """
+    events = [*add_demo(0.0, "water"), seg(8.0, 9.0, SegmentKind.NOA, "cup"), *add_demo(9.0, "coffee"),
+              *add_demo(19.0, "spoon"), say(29.0, "done")]
+    distances = [(0.0, COFFEE_TABLE), (2.0, near("water", COFFEE_TABLE)), (9.0, COFFEE_TABLE),
+                 (11.0, near("coffee", COFFEE_TABLE)), (19.0, COFFEE_TABLE), (21.0, near("spoon", COFFEE_TABLE))]
+    teacher = FakeRobot(events, distances, dt=0.05)
+    taught = Supervisor(ltm(COFFEE, "preparecoffee"), teacher, mode=Mode.TEACH)
+    run(taught, teacher, 31.0)
+    assert "schema(take(coffee), [(noa8(cup), grip7.done)," in render_learned(taught.ltm.learned_statements())
+    mem = taught.ltm
+    mem.rules.append(rule("percept(poured, Obj)", [], ["Obj.used"]))
+    robot = FakeRobot([say(0.5, "i add water"), (5.0, Percept("poured", "water"))],
+                      [(0.0, {"water": 0.9, "coffee": 0.5, "spoon": 1.0, "cup": 0.6})], dt=0.05)
+    sup = Supervisor(mem, robot)
+    run(sup, robot, 1.0)
+    assert robot.dispatched == ["foa1(water)", "noa8(cup)"]
+    run(sup, robot, 60.0)
+    assert sup.mode is Mode.DONE
+    assert not any("water)" in name for name in robot.dispatched[1:])
