@@ -133,18 +133,24 @@ def cooperative_table(trials: Sequence[Mapping]) -> Table:
     paper_alone = paper.COFFEE["preparecoffee"].execution
     paper_ratio = paper.COOPERATIVE.mean / paper_alone.mean
     success = _rate([t["run"]["success"] for t in trials])
+    switches = [t.get("switch_s") for t in trials]
+    switch = Stat.of([s for s in switches if s is not None])
     rows = (
         ("robot alone", _figure(alone), _paper(paper_alone), _num(_ratio(alone and alone.mean, paper_alone.mean)),
          _num(_rate([t["alone"]["success"] for t in trials]))),
         ("person adds the water", _figure(coop), _paper(paper.COOPERATIVE),
          _num(_ratio(coop and coop.mean, paper.COOPERATIVE.mean)), _num(success)),
         ("cooperative / alone", _num(ratio), _num(paper_ratio), _num(_ratio(ratio, paper_ratio)), ""),
+        ("switch to add(coffee) after the lift, s", _figure(switch), "", "",
+         f"{sum(s is not None and s <= 1.0 for s in switches)}/{len(switches)} within 1 s"),
     )
     data = {"trials": len(trials), "alone_s": _stat_json(alone), "cooperative_s": _stat_json(coop),
             "paper_alone_s": paper_alone._asdict(), "paper_cooperative_s": paper.COOPERATIVE._asdict(),
             "cooperative_over_alone": _round(ratio), "paper_cooperative_over_alone": round(paper_ratio, 3),
-            "success": _round(success)}
-    notes = ("same execution seeds (placements) for both runs; scenarios/coop_water.scn takes the bottle at 3 s.",)
+            "success": _round(success), "switch_s": _stat_json(switch),
+            "switched_within_1s": sum(s is not None and s <= 1.0 for s in switches)}
+    notes = ("same execution seeds (placements) for both runs; scenarios/coop_water.scn lifts the bottle at about 4 s.",
+             "switch: from the bottle rising 1 cm to the robot's first add(coffee) motion.")
     return Table("cooperative", "Cooperative coffee (Sect. 5.3): execution time, sim s",
                  ("run", "exec s", "paper", "ratio", "success"), rows, data, notes)
 
@@ -222,6 +228,9 @@ def summary_table(tables: Mapping[str, Table]) -> Table:
         ratio = data["cooperative_over_alone"]
         check("cooperative / alone", f"<= {TARGET_COOP_OVER_ALONE}", ratio, data["paper_cooperative_over_alone"],
               ratio is not None and ratio <= TARGET_COOP_OVER_ALONE)
+        within = data["switched_within_1s"] / data["trials"] if data["trials"] else None
+        check("cooperative: switched within 1 s of the lift", "all trials", within, None,
+              within is not None and within == 1.0)
     if "closed_bottle" in tables:
         rate = tables["closed_bottle"].data["success"]
         check("success, closed bottle", f">= {TARGET_SUCCESS}", rate, None,

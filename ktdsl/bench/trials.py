@@ -184,6 +184,47 @@ def _closed_bottle(job: Job, root: Path, task: Path) -> dict:
     }
 
 
+class _SwitchWatch:
+    """Probes a co-operative run: when the person lifts ``obj``, and when the robot first sends a motion of ``to``."""
+
+    LIFTED = 0.01
+    """m above where it stood at which the object counts as lifted."""
+
+    def __init__(self, obj: str, to: str):
+        self.obj, self.to = obj, to
+        self.start_height: float | None = None
+        self.lift: float | None = None
+        self.owned: set[str] = set()
+        self.trace: list[str] = []
+
+    def __call__(self, session) -> None:
+        from ktdsl.runtime.ltm import NodeKind
+
+        height = float(session.world.body_pose(self.obj)[0][2])
+        if self.start_height is None:
+            self.start_height = height
+        if self.lift is None and height - self.start_height > self.LIFTED:
+            self.lift = session.now
+            # Segments are deallocated once their subtask is accomplished, so ownership is read now.
+            for node in session.supervisor.wm:
+                ancestor = node.parent
+                while node.kind is NodeKind.SEGMENT and ancestor is not None:
+                    if ancestor.text == self.to:
+                        self.owned.add(node.text)
+                    ancestor = ancestor.parent
+        self.trace = session.supervisor.trace
+
+    def switch_after_lift(self) -> float | None:
+        """Sim s from the lift to the first dispatch of a ``to`` motion after it (None: no lift or no switch)."""
+        if self.lift is None:
+            return None
+        for line in self.trace:
+            stamp, _, rest = line.partition(" ")
+            if rest.startswith("dispatch ") and rest.split()[1] in self.owned and float(stamp) >= self.lift:
+                return float(stamp) - self.lift
+        return None
+
+
 def _poured(report, subject: str) -> float:
     values = [v.value for v in report.verdicts if v.subject == subject and v.name.startswith("poured")]
     if not values or values[0] is None:
@@ -204,8 +245,10 @@ def _coffee_unit(job: Job, root: Path) -> dict:
     if "coffee" in job.experiments:
         result["coffee"] = {"teach": taught, "run": alone}
     if "cooperative" in job.experiments:
-        coop = run_task(task, seed=job.run_seed, max_time=RUN_LIMIT, scenario=root / "scenarios/coop_water.scn")
-        result["cooperative"] = {"alone": alone, "run": _execution(coop)}
+        watch = _SwitchWatch("water", "add(coffee)")
+        coop = run_task(task, seed=job.run_seed, max_time=RUN_LIMIT, scenario=root / "scenarios/coop_water.scn",
+                        on_step=watch)
+        result["cooperative"] = {"alone": alone, "run": _execution(coop), "switch_s": watch.switch_after_lift()}
     if "tea" in job.experiments:
         tea = root / "tasks/tea.kt"
         reused = run_task(tea, seed=job.run_seed, max_time=RUN_LIMIT, demo=tea.parent / "tea_reuse.demo")
