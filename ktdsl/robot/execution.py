@@ -197,6 +197,8 @@ def run_task(
         wm_dump=session.supervisor.dump_text(),
         seed=seed,
         teaching_time=teaching_time(session.observer, finished),
-        teaching_rounds=tuple((start, finished if end is None else end) for start, end in session.observer.teach_rounds),
+        teaching_rounds=tuple(
+            (start, finished if end is None else end) for start, end in session.observer.teach_rounds
+        ),
         diff=diff,
     )

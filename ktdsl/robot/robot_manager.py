@@ -162,7 +162,14 @@ class SimRobotManager:
         frame = primitive.frame
         if frame != "world" and frame not in self.world.objects:
             raise RobotError(f"primitive {name} is in the frame of {frame!r}; objects: {', '.join(self.world.objects)}")
-        frame_pose = None if frame == "world" else (lambda: self._perceived_pose(frame))
+        frame_pose = None
+        if frame != "world" and primitive.motion == "dmp":
+            # A near-object motion aims where its object was when it began: a finger that brushes the jar
+            # on the way in would otherwise push it, move the goal with it, and chase it across the table.
+            latched = self._perceived_pose(frame)
+            frame_pose = lambda: latched  # noqa: E731
+        elif frame != "world":
+            frame_pose = lambda: self._perceived_pose(frame)  # noqa: E731
         self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed)
         self._motion = name
 

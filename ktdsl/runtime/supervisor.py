@@ -196,9 +196,10 @@ class Supervisor:
     def _trailing_subtask(self, segment: Segment) -> WMNode | None:
         """The subtask a segment continues after that subtask's post-condition was met, if it does.
 
-        After the gripper lets go of an object the hand still withdraws: a near-object segment at the
-        object just released, or any segment when no open subtask is enabled, belongs to the subtask
-        that took the previous segment, not to whichever subtask is enabled next.
+        After the gripper lets go of an object the hand still withdraws: near-object segments at the
+        object just released (however many the spheres cut the withdrawal into), or any segment when
+        no open subtask is enabled, belong to the subtask that took the previous segment, not to
+        whichever subtask is enabled next.
         """
         previous = self._previous_segment
         if previous is None or previous.parent is None or segment.kind is SegmentKind.GRIPPER:
@@ -206,8 +207,7 @@ class Supervisor:
         subtask = previous.parent
         if not self.wm.accomplished[subtask.id]:
             return None
-        released = previous.primitive is not None and previous.primitive.command == "open"
-        if released and segment.kind is SegmentKind.NOA and segment.target == subtask.target:
+        if segment.kind is SegmentKind.NOA and segment.target == subtask.target and _withdrawing(subtask):
             return subtask
         return subtask if not self.wm.open_candidates() else None
 
@@ -309,3 +309,16 @@ class Supervisor:
 
     def waiting_ids(self) -> frozenset[int]:
         return frozenset({self._waiting.id}) if self._waiting else frozenset()
+
+
+def _withdrawing(subtask: WMNode) -> bool:
+    """Whether ``subtask``'s segments end with a release followed only by motions near its object."""
+    for child in reversed([c for c in subtask.children if c.kind is NodeKind.SEGMENT]):
+        primitive = child.primitive
+        if primitive is None:
+            return False
+        if primitive.command == "open":
+            return True
+        if primitive.motion != "dmp" or primitive.frame != subtask.target:
+            return False
+    return False

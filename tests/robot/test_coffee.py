@@ -44,12 +44,12 @@ def test_incremental_teaching_one_subtask_at_a_time_in_one_session(tmp_path):
     assert report.success, [(v.name, v.detail) for v in report.verdicts]
     rounds = report.teaching_rounds
     assert len(rounds) == 3
-    assert all(a < b for a, b in rounds) and all(b1 <= a2 for (_, b1), (a2, _) in zip(rounds, rounds[1:]))
+    assert all(a < b for a, b in rounds) and all(b1 <= a2 for (_, b1), (a2, _) in zip(rounds, rounds[1:], strict=False))
     assert report.teaching_time == pytest.approx(sum(b - a for a, b in rounds))
     # Each round starts when the robot, left alone, reaches an open subtask and asks for help.
     asked = [a.time for a in report.announcements if a.text.startswith("I need help")]
     assert len(asked) == 3
-    for (start, _), ask in zip(rounds, asked):
+    for (start, _), ask in zip(rounds, asked, strict=True):
         assert 0.0 <= start - ask < 0.1
     # Every round's schemas were written back into the task file, which is valid source.
     assert check_file(task) == []

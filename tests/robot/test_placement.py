@@ -96,7 +96,8 @@ def test_objects_the_robot_never_handles_may_lie_out_of_its_reach():
     far = {"cap": PlacementRange((0.95, 0.95), (0.5, 0.5), (0.0, 0.0))}
     with pytest.raises(RobotError, match="no collision-free placement"):
         sample_placement(far, {"cap": 0.02}, seed=0, mount_xy=np.zeros(2))
-    assert sample_placement(far, {"cap": 0.02}, seed=0, mount_xy=np.zeros(2), unreached=frozenset({"cap"}))["cap"].x == 0.95
+    placed = sample_placement(far, {"cap": 0.02}, seed=0, mount_xy=np.zeros(2), unreached=frozenset({"cap"}))
+    assert placed["cap"].x == 0.95
 
 
 def test_impossible_ranges_are_an_error():

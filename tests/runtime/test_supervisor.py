@@ -210,16 +210,20 @@ def test_withdrawing_after_the_release_stays_with_the_subtask_and_is_awaited():
     assert learned["pour(water)"].post == parse_text("task x. open x -> water.used & foa9.done.").statements[1].post
 
 
-def test_withdrawing_from_the_bottle_is_not_taken_by_the_next_enabled_subtask():
-    events = [*add_demo(0.0, "water"), seg(8.0, 9.0, SegmentKind.NOA, "water"), *add_demo(10.0, "coffee")]
+@pytest.mark.parametrize("pieces", [1, 2])
+def test_withdrawing_from_the_bottle_is_not_taken_by_the_next_enabled_subtask(pieces):
+    """However many pieces the spheres cut the withdrawal into, they stay with pour(water)."""
+    withdraw = [seg(8.0 + i * 0.5, 8.5 + i * 0.5, SegmentKind.NOA, "water") for i in range(pieces)]
+    events = [*add_demo(0.0, "water"), *withdraw, *add_demo(10.0, "coffee")]
     table = {"water": 0.1, "coffee": 0.4, "cup": 0.5, "spoon": 0.6}
     robot = FakeRobot(events, [(0.0, table)], dt=0.05)
     sup = Supervisor(ltm(COFFEE, "preparecoffee"), robot, mode=Mode.TEACH)
     run(sup, robot, 9.5)
-    assert children(sup, "pour(water)")[-1] == ("noa8(water)", "grip7.done")
+    last = 7 + pieces
+    assert children(sup, "pour(water)")[-1] == (f"noa{last}(water)", f"{'grip7' if pieces == 1 else 'noa8'}.done")
     run(sup, robot, 19.0)
     # take(coffee) starts with a FOA of its own, so it stays free to run before add(water).
-    assert children(sup, "take(coffee)")[0] == ("foa9(coffee)", "true")
+    assert children(sup, "take(coffee)")[0] == (f"foa{last + 1}(coffee)", "true")
 
 
 def test_human_task_is_announced_waited_for_and_never_dispatched():
