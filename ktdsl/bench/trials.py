@@ -195,6 +195,8 @@ class _SwitchWatch:
         self.start_height: float | None = None
         self.lift: float | None = None
         self.owned: set[str] = set()
+        self.already = False
+        """Whether a ``to`` motion was already running at the lift (placement made the robot start there)."""
         self.trace: list[str] = []
 
     def __call__(self, session) -> None:
@@ -212,12 +214,15 @@ class _SwitchWatch:
                     if ancestor.text == self.to:
                         self.owned.add(node.text)
                     ancestor = ancestor.parent
+            self.already = any(node.text in self.owned for node in session.supervisor.running.values())
         self.trace = session.supervisor.trace
 
     def switch_after_lift(self) -> float | None:
         """Sim s from the lift to the first dispatch of a ``to`` motion after it (None: no lift or no switch)."""
         if self.lift is None:
             return None
+        if self.already:
+            return 0.0
         for line in self.trace:
             stamp, _, rest = line.partition(" ")
             if rest.startswith("dispatch ") and rest.split()[1] in self.owned and float(stamp) >= self.lift:
