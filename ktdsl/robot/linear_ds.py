@@ -23,11 +23,13 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.rotations import rotate, rotation_vector
+from ktdsl.robot.rotations import matrix_to_quat, quat_to_matrix, rotate, rotation_vector
 from ktdsl.robot.shapes import as_array
+from ktdsl.robot.vectors import clip_norm, norm
 
 DEFAULT_SETTLE_TIME = 0.1
 """T_s, s: from 1 cm off to under 1 mm in about 0.25 s."""
@@ -74,7 +76,7 @@ class LinearDS:
 
     def step(self, state: LinearDSState, goal: ArrayLike, dt: float) -> LinearDSState:
         """Advance by ``dt`` s toward ``goal`` (7,), the end pose in world coordinates now."""
-        goal = as_array("goal", goal, (7,))
+        goal = np.asarray(goal, dtype=float)
         if self.speed == 0.0:
             return self._step_linear(state, goal, dt)
         return self._step_fixed_speed(state, goal, dt)
@@ -90,28 +92,24 @@ class LinearDS:
     def _step_fixed_speed(self, state: LinearDSState, goal: np.ndarray, dt: float) -> LinearDSState:
         p, q = state.pose[:3], state.pose[3:]
         offset = goal[:3] - p
-        distance = float(np.linalg.norm(offset))
+        distance = norm(offset)
         wanted = offset * (min(self.speed, distance / self.settle_time) / distance) if distance > 0.0 else np.zeros(3)
-        velocity = state.twist[:3] + _clip_norm(wanted - state.twist[:3], self.speed / self.settle_time * dt)
+        velocity = state.twist[:3] + clip_norm(wanted - state.twist[:3], self.speed / self.settle_time * dt)
         # Land on the goal rather than step over it.
-        p_next = goal[:3].copy() if float(np.linalg.norm(velocity)) * dt >= distance else p + velocity * dt
+        p_next = goal[:3].copy() if norm(velocity) * dt >= distance else p + velocity * dt
 
-        turn = rotation_vector(q, goal[3:])
-        angle = float(np.linalg.norm(turn))
+        # rotation_vector and rotate spelled out, so the orientation's matrix is made once per step.
+        r = quat_to_matrix(q)
+        turn = pin.log3(quat_to_matrix(goal[3:]) @ r.T)
+        angle = norm(turn)
         # The time the position still needs: cruise to the braking radius, then about one T_s.
         remaining = max(distance - self.speed * self.settle_time, 0.0) / self.speed + self.settle_time
         wanted_rate = turn * (min(self.max_angular_speed, angle / remaining) / angle) if angle > 0.0 else np.zeros(3)
-        omega = state.twist[3:] + _clip_norm(
+        omega = state.twist[3:] + clip_norm(
             wanted_rate - state.twist[3:], self.max_angular_speed / self.settle_time * dt
         )
-        q_next = goal[3:].copy() if float(np.linalg.norm(omega)) * dt >= angle else rotate(q, omega * dt)
+        q_next = goal[3:].copy() if norm(omega) * dt >= angle else matrix_to_quat(pin.exp3(omega * dt) @ r, near=q)
 
         twist = np.concatenate([velocity, omega])
         accel = (twist - state.twist) / dt
         return LinearDSState(np.concatenate([p_next, q_next]), twist, accel)
-
-
-def _clip_norm(v: np.ndarray, limit: float) -> np.ndarray:
-    """``v`` shortened to at most ``limit`` in norm."""
-    norm = float(np.linalg.norm(v))
-    return v if norm <= limit else v * (limit / norm)

@@ -11,6 +11,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ktdsl.robot.vectors import cross, norm
+
 
 class TimeLaw(NamedTuple):
     """The minimum-jerk phase and its derivatives at one instant."""
@@ -51,8 +53,8 @@ def time_law(t: float, duration: float) -> TimeLaw:
 
 def quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Hamilton product ``a ⊗ b``; shapes (4,)."""
-    aw, ax, ay, az = a
-    bw, bx, by, bz = b
+    aw, ax, ay, az = np.asarray(a, dtype=float).tolist()
+    bw, bx, by, bz = np.asarray(b, dtype=float).tolist()
     return np.array(
         [
             aw * bw - ax * bx - ay * by - az * bz,
@@ -73,7 +75,7 @@ def quat_log(q: np.ndarray) -> np.ndarray:
     if q[0] < 0:
         q = -q
     v = np.asarray(q[1:], dtype=float)
-    n = float(np.linalg.norm(v))
+    n = norm(v)
     if n < 1e-12:
         return 2.0 * v
     return 2.0 * np.arctan2(n, q[0]) * v / n
@@ -81,10 +83,11 @@ def quat_log(q: np.ndarray) -> np.ndarray:
 
 def quat_exp(r: np.ndarray) -> np.ndarray:
     """Unit quaternion of a rotation vector ``r`` (shape (3,))."""
-    angle = float(np.linalg.norm(r))
+    r = np.asarray(r, dtype=float)
+    angle = norm(r)
     if angle < 1e-12:
         return np.array([1.0, 0.5 * r[0], 0.5 * r[1], 0.5 * r[2]]) / np.sqrt(1.0 + 0.25 * angle**2)
-    axis = np.asarray(r, dtype=float) / angle
+    axis = r / angle
     return np.concatenate(([np.cos(0.5 * angle)], np.sin(0.5 * angle) * axis))
 
 
@@ -164,5 +167,5 @@ class MinJerkSegment:
         else:
             arm = rotate(dq, self.p0 - self.pivot)
             position = self.pivot + arm
-            velocity = np.cross(omega, arm)
+            velocity = cross(omega, arm)
         return PoseSample(position, quat, velocity, omega)

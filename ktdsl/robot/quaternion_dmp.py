@@ -36,7 +36,7 @@ from ktdsl.robot.dmp import (
     fit_weights,
     smooth,
 )
-from ktdsl.robot.rotations import matrix_to_quat, normalized, quat_to_matrix, rotate, rotation_vector
+from ktdsl.robot.rotations import matrix_to_quat, normalized, quat_to_matrix
 from ktdsl.robot.shapes import as_array
 
 
@@ -142,14 +142,17 @@ class QuaternionDMP:
         qg = self.qg if qg is None else qg
         eta = state.omega / tau
         forcing = self.forcing(state.s) if rotation is None else rotation @ self.forcing(state.s)
+        # rotation_vector and rotate spelled out, so the state's and the goal's matrices are made once.
+        r = quat_to_matrix(state.q)
+        r_goal = quat_to_matrix(qg)
         etad = (
-            self.stiffness * rotation_vector(state.q, qg)
+            self.stiffness * pin.log3(r_goal @ r.T)
             - self.damping * eta
-            - self.stiffness * rotation_vector(q0, qg) * state.s
+            - self.stiffness * pin.log3(r_goal @ quat_to_matrix(q0).T) * state.s
             + self.stiffness * forcing
         )
         eta = eta + tau * etad * dt
-        q = rotate(state.q, tau * eta * dt)
+        q = matrix_to_quat(pin.exp3(tau * eta * dt) @ r, near=state.q)
         s = state.s * float(np.exp(-tau * self.gamma * dt))
         return QuaternionDMPState(q, tau * eta, tau * tau * etad, s)
 

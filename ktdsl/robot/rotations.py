@@ -5,10 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+_XYZW_TO_WXYZ = [3, 0, 1, 2]
+"""Eigen stores a quaternion's coefficients as (x, y, z, w)."""
+
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrix (3, 3) of the quaternion ``q`` (4,) ``(w, x, y, z)``; ``q`` need not be unit."""
-    return pin.Quaternion(float(q[0]), float(q[1]), float(q[2]), float(q[3])).normalized().toRotationMatrix()
+    w, x, y, z = np.asarray(q, dtype=float).tolist()
+    return pin.Quaternion(w, x, y, z).normalized().toRotationMatrix()
 
 
 def matrix_to_quat(rotation: np.ndarray, near: np.ndarray | None = None) -> np.ndarray:
@@ -17,10 +21,9 @@ def matrix_to_quat(rotation: np.ndarray, near: np.ndarray | None = None) -> np.n
     The sign is chosen in the hemisphere of ``near`` (so a trajectory stays continuous),
     or with ``w >= 0`` when ``near`` is None (so a stored pose has one spelling).
     """
-    x, y, z, w = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()
-    q = np.array([w, x, y, z])
-    reference = np.array([1.0, 0.0, 0.0, 0.0]) if near is None else near
-    return -q if float(q @ reference) < 0.0 else q
+    q = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()[_XYZW_TO_WXYZ]
+    flip = q[0] < 0.0 if near is None else float(q @ near) < 0.0
+    return -q if flip else q
 
 
 def rotation_vector(q_from: np.ndarray, q_to: np.ndarray) -> np.ndarray:

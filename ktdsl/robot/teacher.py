@@ -19,6 +19,7 @@ import numpy as np
 from ktdsl.errors import RobotError
 from ktdsl.robot.demo_script import AXES, WORLD, DemoScript, Hand, Move, Pause, Say, Step, Tilt
 from ktdsl.robot.min_jerk import MinJerkSegment, PoseSample, quat_conj, quat_from_rpy, quat_log, quat_mul, rotate
+from ktdsl.robot.vectors import clip_norm, cross
 
 if TYPE_CHECKING:
     from ktdsl.robot.coworker import SimulatedCoworker
@@ -305,14 +306,9 @@ class SimulatedTeacher:
         torque = g.rot_stiffness * quat_log(quat_mul(want.quat, quat_conj(q))) + g.rot_damping * (
             want.angular_velocity - omega
         )
-        force = _clip_norm(force, g.max_force)
-        torque = _clip_norm(torque, g.max_torque)
+        force = clip_norm(force, g.max_force)
+        torque = clip_norm(torque, g.max_torque)
         # xfrc_applied acts at the body's centre of mass; the hand pushes at the TCP.
-        torque = torque + np.cross(p - d.xipos[self.body_id], force)
+        torque = torque + cross(p - d.xipos[self.body_id], force)
         d.xfrc_applied[self.body_id, :3] = force
         d.xfrc_applied[self.body_id, 3:] = torque
-
-
-def _clip_norm(v: np.ndarray, limit: float) -> np.ndarray:
-    n = float(np.linalg.norm(v))
-    return v if n <= limit else v * (limit / n)
