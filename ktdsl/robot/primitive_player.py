@@ -100,15 +100,28 @@ class PrimitivePlayer:
         else:
             raise RobotError(f"Cannot play a '{primitive.motion}' primitive. Playable motions: dmp, linear")
         self._reference = Reference(start.copy(), twist.copy(), np.zeros(6))
+        self._frame_cache: tuple[bytes, Frame, np.ndarray] | None = None
+
+    def _frame_and_goal(self) -> tuple[Frame, np.ndarray]:
+        """The goal frame and the goal in the world now.
+
+        Perception samples far slower than the control loop steps, so both are derived again only
+        when the frame object's pose has changed.
+        """
+        pose = None if self._frame_pose_now is None else self._frame_pose_now()
+        key = b"" if pose is None else np.asarray(pose, dtype=float).tobytes()
+        if self._frame_cache is None or self._frame_cache[0] != key:
+            frame = Frame.world() if pose is None else Frame.of_object(pose)
+            self._frame_cache = (key, frame, frame.pose_to_world(self._goal_local))
+        return self._frame_cache[1], self._frame_cache[2]
 
     def frame(self) -> Frame:
         """The primitive's goal frame now."""
-        pose = None if self._frame_pose_now is None else self._frame_pose_now()
-        return Frame.world() if pose is None else Frame.of_object(pose)
+        return self._frame_and_goal()[0]
 
     def goal(self) -> np.ndarray:
         """The goal pose (7,) re-referred to the world now."""
-        return self.frame().pose_to_world(self._goal_local)
+        return self._frame_and_goal()[1].copy()
 
     @property
     def reference(self) -> Reference:
@@ -119,19 +132,18 @@ class PrimitivePlayer:
         """Advance the reference by ``dt`` s."""
         if not dt > 0.0:
             raise RobotError(f"Expected a positive control period, got {dt}")
-        frame = self.frame()
+        frame, goal = self._frame_and_goal()
         if self._dmp is None:
-            self._foa = self._ds.step(self._foa, frame.pose_to_world(self._goal_local), dt)
+            self._foa = self._ds.step(self._foa, goal, dt)
             self._reference = Reference(*self._foa)
         else:
-            self._reference = self._step_dmp(frame, dt)
+            self._reference = self._step_dmp(frame, goal, dt)
         self.elapsed += dt
         return self._reference
 
-    def _step_dmp(self, frame: Frame, dt: float) -> Reference:
+    def _step_dmp(self, frame: Frame, goal: np.ndarray, dt: float) -> Reference:
         # The state stays in the world; the goal and the forcing term are turned in from the frame.
         assert self._dmp is not None
-        goal = frame.pose_to_world(self._goal_local)
         rotation = frame.rotation
         self._p = self._dmp.position.step(self._p, dt, self._start[:3], goal[:3], self.speed, rotation)
         self._q = self._dmp.orientation.step(self._q, dt, self._start[3:], goal[3:], self.speed, rotation)
@@ -155,7 +167,7 @@ class PrimitivePlayer:
         finish = self._dmp.duration / self.speed if self._dmp is not None else 0.0
         if self.elapsed < finish:
             return False
-        goal = self.goal()
+        goal = self._frame_and_goal()[1]
         position_error = float(np.linalg.norm(goal[:3] - tcp_pose[:3]))
         rotation_error = float(np.linalg.norm(rotation_vector(tcp_pose[3:], goal[3:])))
         speed, spin = np.linalg.norm(tcp_twist[:3]), np.linalg.norm(tcp_twist[3:])

@@ -23,7 +23,7 @@ from ktdsl.robot.cartesian_impedance import CartesianReference
 from ktdsl.robot.frames import reach_pose
 from ktdsl.robot.gripper import Gripper, GripperState
 from ktdsl.robot.mode_switch import ModeSwitch
-from ktdsl.robot.perception import Perception, grasped_object
+from ktdsl.robot.perception import ObjectPose, Perception, grasped_object
 from ktdsl.robot.primitive_player import PrimitivePlayer
 from ktdsl.robot.proximity import ProximitySpheres
 from ktdsl.robot.rotations import pose_to_se3, se3_to_pose
@@ -99,6 +99,8 @@ class SimRobotManager:
         self._away: set[str] = set()
         base = self.arm_model.base_pose
         self._base_rotation = base.rotation.copy()
+        self._base_rotation_t = self._base_rotation.T
+        self._goal_frame_poses: dict[str, tuple[ObjectPose, np.ndarray]] = {}
 
     # The control loop ---------------------------------------------------------------------------------
 
@@ -219,10 +221,19 @@ class SimRobotManager:
                 self._events.append(Percept("returned", name))
 
     def _perceived_pose(self, name: str) -> np.ndarray:
-        """The pose whose goal frame holds ``name``'s goals: its own, or its reach frame if it is round."""
+        """The pose whose goal frame holds ``name``'s goals: its own, or its reach frame if it is round.
+
+        A playing primitive asks at every physics step, perception changes its answer at its own rate.
+        """
         pose = self.perception.pose(name)
+        cached = self._goal_frame_poses.get(name)
+        if cached is not None and cached[0] is pose:
+            return cached[1]
         raw = np.concatenate([pose.pos, pose.quat])
-        return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
+        if name in self.reach_frames:
+            raw = reach_pose(raw, self.arm_model.base_pose.translation)
+        self._goal_frame_poses[name] = (pose, raw)
+        return raw
 
     def _observe_demonstration(self) -> None:
         assert self._segmenter is not None
@@ -264,7 +275,7 @@ class SimRobotManager:
         self._events.append(GripperEvent(pending.command, near=pending.near, holding=pending.holding))
 
     def _to_base(self, reference) -> CartesianReference:
-        rotation_t = self._base_rotation.T
+        rotation_t = self._base_rotation_t
         pose = self.arm_model.to_base(pose_to_se3(reference.pose))
         twist = np.concatenate([rotation_t @ reference.twist[:3], rotation_t @ reference.twist[3:]])
         accel = np.concatenate([rotation_t @ reference.accel[:3], rotation_t @ reference.accel[3:]])
