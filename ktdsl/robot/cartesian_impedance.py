@@ -70,7 +70,12 @@ class CartesianImpedance:
         self.stiffness = np.array([g.translational] * 3 + [g.rotational] * 3)
         self.posture = HOME_Q.copy() if posture is None else np.array(posture, dtype=float)
         self._sqrt_k = np.sqrt(self.stiffness)
+        self._sqrt_k_column = self._sqrt_k[:, None]
         self._eye7 = np.eye(model.model.nv)
+        self._min_omega2 = g.min_mode_frequency**2
+        self._two_zeta = 2.0 * g.damping_ratio
+        self._two_zeta_posture = 2.0 * g.nullspace_damping_ratio
+        self._torque_low = -TORQUE_LIMITS
 
     def error(self, state: ArmState, reference: CartesianReference) -> np.ndarray:
         """Pose error [p_d − p, log3(R_d·Rᵀ)], shape (6,), base-aligned axes."""
@@ -83,23 +88,26 @@ class CartesianImpedance:
 
     def torque_at(self, state: ArmState, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
         """As :meth:`torque`, from an :class:`ArmState` already computed at (q, dq)."""
-        g = self.gains
-        jac, mass = state.jacobian, state.mass
+        # This runs at every physics step: the constants of the gains are made once, in __init__.
+        k_posture = self.gains.nullspace_stiffness
+        jac = state.jacobian
+        jac_t = jac.T
         jm_inv = jac @ state.mass_inv
-        sqrt_k = self._sqrt_k
-        omega2, modes = np.linalg.eigh(sqrt_k[:, None] * (jm_inv @ jac.T) * sqrt_k)
-        omega2 = np.maximum(omega2, g.min_mode_frequency**2)
-        k_modes = sqrt_k[:, None] * modes
-        lam = (k_modes / omega2) @ k_modes.T
-        damping = (k_modes * (2.0 * g.damping_ratio / np.sqrt(omega2))) @ k_modes.T
+        sqrt_k_column = self._sqrt_k_column
+        omega2, modes = np.linalg.eigh(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k)
+        omega2 = np.maximum(omega2, self._min_omega2)
+        k_modes = sqrt_k_column * modes
+        k_modes_t = k_modes.T
+        lam = (k_modes / omega2) @ k_modes_t
+        damping = (k_modes * (self._two_zeta / np.sqrt(omega2))) @ k_modes_t
 
         wrench = (
             lam @ (reference.accel - state.dj_dq)
             + self.stiffness * self.error(state, reference)
             + damping @ (reference.twist - state.twist)
         )
-        d_posture = 2.0 * g.nullspace_damping_ratio * np.sqrt(g.nullspace_stiffness * np.diag(mass))
-        tau_posture = g.nullspace_stiffness * (self.posture - q) - d_posture * dq
-        projector_t = self._eye7 - jac.T @ (lam @ jm_inv)
-        tau = jac.T @ wrench + state.nle + projector_t @ tau_posture
-        return np.clip(tau, -TORQUE_LIMITS, TORQUE_LIMITS)
+        d_posture = self._two_zeta_posture * np.sqrt(k_posture * state.mass.diagonal())
+        tau_posture = k_posture * (self.posture - q) - d_posture * dq
+        projector_t = self._eye7 - jac_t @ (lam @ jm_inv)
+        tau = jac_t @ wrench + state.nle + projector_t @ tau_posture
+        return np.minimum(np.maximum(tau, self._torque_low, out=tau), TORQUE_LIMITS, out=tau)
