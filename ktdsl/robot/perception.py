@@ -163,13 +163,11 @@ def _replace_flags(pose: ObjectPose, stale: bool, held: bool) -> ObjectPose:
 def grasped_object(world: World, left: str, right: str) -> str | None:
     """The object touching both finger bodies ``left`` and ``right`` (what the gripper holds), if any."""
     model, data = world.model, world.data
-    fingers = (world.body_id(left), world.body_id(right))
-    roots = {world.body_id(name): name for name in world.objects}
-    touching: dict[int, set[str]] = {fingers[0]: set(), fingers[1]: set()}
-    for contact in data.contact[: data.ncon]:
-        b1, b2 = model.geom_bodyid[contact.geom1], model.geom_bodyid[contact.geom2]
-        for finger, other in ((b1, b2), (b2, b1)):
-            if finger in touching and other in roots:
-                touching[finger].add(roots[other])
-    both = touching[fingers[0]] & touching[fingers[1]]
-    return next((name for name in world.objects if name in both), None)
+    # Whole contact arrays, not a loop over contacts: a pour has hundreds of particle contacts.
+    b1 = model.geom_bodyid[data.contact.geom1]
+    b2 = model.geom_bodyid[data.contact.geom2]
+    touched = []
+    for finger in (world.body_id(left), world.body_id(right)):
+        touched.append({*b2[b1 == finger].tolist(), *b1[b2 == finger].tolist()})
+    both = touched[0] & touched[1]
+    return next((name for name in world.objects if world.body_id(name) in both), None)
