@@ -9,8 +9,10 @@ and a second teaching of the same demonstration prints the same text.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ktdsl.errors import RobotError
@@ -32,6 +34,32 @@ def rounded(values: ArrayLike) -> tuple[float, ...]:
 def canonical_quat(q: np.ndarray) -> np.ndarray:
     """The spelling of an orientation (4,) with ``w >= 0``, as stored."""
     return matrix_to_quat(quat_to_matrix(q))
+
+
+class PoseDMPState(NamedTuple):
+    """The state of a running pose DMP; rates are in real time (τ included), world frame."""
+
+    p: np.ndarray
+    """Position, shape (3,)."""
+    q: np.ndarray
+    """Orientation, shape (4,) ``(w, x, y, z)``."""
+    twist: np.ndarray
+    """[ṗ, ω], shape (6,)."""
+    accel: np.ndarray
+    """[p̈, ω̇], shape (6,): the controller's feed-forward."""
+    s: float
+    """Phase."""
+
+
+class PoseTarget(NamedTuple):
+    """What a pose DMP's step needs of one execution's start and goal: :meth:`PoseDMP.target`."""
+
+    goal: np.ndarray
+    """The goal pose (7,), world frame."""
+    goal_rotation: np.ndarray
+    """R(q_g), shape (3, 3)."""
+    start_error: np.ndarray
+    """K [g − p0, e(q0)], shape (6,): the stiffness times the start's offset from the goal."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -74,6 +102,42 @@ class PoseDMP:
     def goal_pose(self) -> np.ndarray:
         """The goal (7,)."""
         return np.concatenate([self.position.g, self.orientation.qg])
+
+    def target(self, start: np.ndarray, goal: np.ndarray) -> PoseTarget:
+        """The goal terms of an execution from ``start`` (7,) to ``goal`` (7,), world frame.
+
+        Made apart from :meth:`step` because a goal in an object's frame moves only when perception
+        sees the object move, far less often than the DMP steps.
+        """
+        goal_rotation = quat_to_matrix(goal[3:])
+        error = np.concatenate([goal[:3] - start[:3], pin.log3(goal_rotation @ quat_to_matrix(start[3:]).T)])
+        return PoseTarget(goal, goal_rotation, self.position.stiffness * error)
+
+    def step(
+        self, state: PoseDMPState, dt: float, target: PoseTarget, tau: float, rotation: np.ndarray
+    ) -> PoseDMPState:
+        """Advance by ``dt`` s toward ``target``; ``rotation`` (3, 3) turns the forcing terms into the world.
+
+        This is :meth:`PositionDMP.step <ktdsl.robot.dmp.PositionDMP.step>` and :meth:`QuaternionDMP.step
+        <ktdsl.robot.quaternion_dmp.QuaternionDMP.step>` at once, on 6-vectors [position, rotation vector]:
+        the same floating-point operations (the tests check the bits) in half the NumPy calls, since it runs
+        at every physics step.
+        """
+        position, orientation = self.position, self.orientation
+        k = position.stiffness
+        v = state.twist / tau
+        features = position.basis.at(state.s)
+        forcing = np.concatenate(
+            [rotation @ (position.weights @ features), rotation @ (orientation.weights @ features)]
+        )
+        r = quat_to_matrix(state.q)
+        error = np.concatenate([target.goal[:3] - state.p, pin.log3(target.goal_rotation @ r.T)])
+        vd = k * error - position.damping * v - target.start_error * state.s + k * forcing
+        v = v + tau * vd * dt
+        move = tau * v * dt
+        q = matrix_to_quat(pin.exp3(move[3:]) @ r, near=state.q)
+        s = state.s * float(np.exp(-tau * position.gamma * dt))
+        return PoseDMPState(state.p + move[:3], q, tau * v, tau * tau * vd, s)
 
     def to_primitive(self, head: Term, frame: str = "world") -> Primitive:
         """A ``dmp`` primitive named ``head`` whose poses are in ``frame``, rounded to :data:`DECIMALS`."""

@@ -19,11 +19,9 @@ from numpy.typing import ArrayLike
 from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Primitive
 from ktdsl.grammar.params import Params
-from ktdsl.robot.dmp import DMPState
 from ktdsl.robot.frames import Frame
 from ktdsl.robot.linear_ds import LinearDS, LinearDSState
-from ktdsl.robot.pose_dmp import PoseDMP
-from ktdsl.robot.quaternion_dmp import QuaternionDMPState
+from ktdsl.robot.pose_dmp import PoseDMP, PoseDMPState, PoseTarget
 from ktdsl.robot.rotations import normalized, rotation_vector
 from ktdsl.robot.shapes import as_array
 
@@ -53,6 +51,16 @@ class Reference(NamedTuple):
     """Reference linear then angular velocity (6,)."""
     accel: np.ndarray
     """Acceleration feed-forward, linear then angular (6,)."""
+
+
+class _GoalFrame(NamedTuple):
+    key: bytes
+    """The frame object's pose it was made from (empty for the world frame)."""
+    frame: Frame
+    goal: np.ndarray
+    """The goal pose (7,) in the world."""
+    target: PoseTarget | None
+    """A DMP's goal terms; None for a linear primitive."""
 
 
 class PrimitivePlayer:
@@ -91,8 +99,7 @@ class PrimitivePlayer:
         self.elapsed = 0.0
         if primitive.motion == "dmp":
             self._dmp: PoseDMP | None = PoseDMP.from_primitive(primitive, self.params.dmp_stiffness)
-            self._p = DMPState(start[:3], twist[:3].copy(), np.zeros(3), 1.0)
-            self._q = QuaternionDMPState(start[3:], twist[3:].copy(), np.zeros(3), 1.0)
+            self._pose_state = PoseDMPState(start[:3], start[3:], twist.copy(), np.zeros(6), 1.0)
         elif primitive.motion == "linear":
             self._dmp = None
             self._ds = LinearDS(speed=self.params.exec_speed, stiffness=self.params.dmp_stiffness)
@@ -100,28 +107,30 @@ class PrimitivePlayer:
         else:
             raise RobotError(f"Cannot play a '{primitive.motion}' primitive. Playable motions: dmp, linear")
         self._reference = Reference(start.copy(), twist.copy(), np.zeros(6))
-        self._frame_cache: tuple[bytes, Frame, np.ndarray] | None = None
+        self._goal_frame: _GoalFrame | None = None
 
-    def _frame_and_goal(self) -> tuple[Frame, np.ndarray]:
-        """The goal frame and the goal in the world now.
+    def _now(self) -> _GoalFrame:
+        """The goal frame now, with what follows from it.
 
-        Perception samples far slower than the control loop steps, so both are derived again only
+        Perception samples far slower than the control loop steps, so these are derived again only
         when the frame object's pose has changed.
         """
         pose = None if self._frame_pose_now is None else self._frame_pose_now()
         key = b"" if pose is None else np.asarray(pose, dtype=float).tobytes()
-        if self._frame_cache is None or self._frame_cache[0] != key:
+        if self._goal_frame is None or self._goal_frame.key != key:
             frame = Frame.world() if pose is None else Frame.of_object(pose)
-            self._frame_cache = (key, frame, frame.pose_to_world(self._goal_local))
-        return self._frame_cache[1], self._frame_cache[2]
+            goal = frame.pose_to_world(self._goal_local)
+            target = None if self._dmp is None else self._dmp.target(self._start, goal)
+            self._goal_frame = _GoalFrame(key, frame, goal, target)
+        return self._goal_frame
 
     def frame(self) -> Frame:
         """The primitive's goal frame now."""
-        return self._frame_and_goal()[0]
+        return self._now().frame
 
     def goal(self) -> np.ndarray:
         """The goal pose (7,) re-referred to the world now."""
-        return self._frame_and_goal()[1].copy()
+        return self._now().goal.copy()
 
     @property
     def reference(self) -> Reference:
@@ -132,26 +141,17 @@ class PrimitivePlayer:
         """Advance the reference by ``dt`` s."""
         if not dt > 0.0:
             raise RobotError(f"Expected a positive control period, got {dt}")
-        frame, goal = self._frame_and_goal()
+        now = self._now()
         if self._dmp is None:
-            self._foa = self._ds.step(self._foa, goal, dt)
+            self._foa = self._ds.step(self._foa, now.goal, dt)
             self._reference = Reference(*self._foa)
         else:
-            self._reference = self._step_dmp(frame, goal, dt)
+            # The state stays in the world; the goal and the forcing term are turned in from the frame.
+            assert now.target is not None
+            state = self._pose_state = self._dmp.step(self._pose_state, dt, now.target, self.speed, now.frame.rotation)
+            self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
         self.elapsed += dt
         return self._reference
-
-    def _step_dmp(self, frame: Frame, goal: np.ndarray, dt: float) -> Reference:
-        # The state stays in the world; the goal and the forcing term are turned in from the frame.
-        assert self._dmp is not None
-        rotation = frame.rotation
-        self._p = self._dmp.position.step(self._p, dt, self._start[:3], goal[:3], self.speed, rotation)
-        self._q = self._dmp.orientation.step(self._q, dt, self._start[3:], goal[3:], self.speed, rotation)
-        return Reference(
-            np.concatenate([self._p.p, self._q.q]),
-            np.concatenate([self._p.pd, self._q.omega]),
-            np.concatenate([self._p.pdd, self._q.omegad]),
-        )
 
     def done(self, tcp_pose: ArrayLike, tcp_twist: ArrayLike) -> bool:
         """Sub-symbolic completion: within ``goal_tolerance`` and ``ORIENTATION_TOLERANCE`` of the goal, still.
@@ -167,7 +167,7 @@ class PrimitivePlayer:
         finish = self._dmp.duration / self.speed if self._dmp is not None else 0.0
         if self.elapsed < finish:
             return False
-        goal = self._frame_and_goal()[1]
+        goal = self._now().goal
         position_error = float(np.linalg.norm(goal[:3] - tcp_pose[:3]))
         rotation_error = float(np.linalg.norm(rotation_vector(tcp_pose[3:], goal[3:])))
         speed, spin = np.linalg.norm(tcp_twist[:3]), np.linalg.norm(tcp_twist[3:])

@@ -6,7 +6,10 @@ from dmp_demos import angle_between, curve, orientations, rms
 
 from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Atom, Compound, Primitive
-from ktdsl.robot.pose_dmp import PoseDMP
+from ktdsl.robot.dmp import DMPState
+from ktdsl.robot.frames import Frame
+from ktdsl.robot.pose_dmp import PoseDMP, PoseDMPState
+from ktdsl.robot.quaternion_dmp import QuaternionDMPState
 
 HEAD = Compound(functor="noa2", args=(Atom(name="water"),))
 
@@ -71,3 +74,25 @@ def test_from_primitive_rejects_malformed_primitives():
         PoseDMP.from_primitive(primitive.model_copy(update={"goal": (0.0, 0.0, 0.0)}))
     with pytest.raises(RobotError, match="Expected a dmp primitive"):
         PoseDMP.from_primitive(primitive.model_copy(update={"motion": "linear"}))
+
+
+def test_the_pose_step_is_the_position_and_orientation_steps_to_the_bit():
+    t, poses = demo(1)
+    dmp = PoseDMP.from_primitive(PoseDMP.fit(t, poses).to_primitive(HEAD))
+    start = poses[0] + np.array([0.02, -0.01, 0.03, 0.0, 0.0, 0.0, 0.0])
+    start[3:] /= np.linalg.norm(start[3:])
+    twist = np.array([0.05, 0.0, -0.02, 0.1, -0.2, 0.05])
+    state = PoseDMPState(start[:3], start[3:], twist, np.zeros(6), 1.0)
+    p = DMPState(start[:3], twist[:3], np.zeros(3), 1.0)
+    q = QuaternionDMPState(start[3:], twist[3:], np.zeros(3), 1.0)
+    for k in range(1500):
+        # The goal frame turns and moves now and then, as a perceived object does.
+        frame = Frame(np.array([0.4, 0.1 + 0.01 * (k // 300), 0.05]), 0.3 + 0.1 * (k // 300))
+        goal = frame.pose_to_world(dmp.goal_pose)
+        state = dmp.step(state, 0.002, dmp.target(start, goal), 1.5, frame.rotation)
+        p = dmp.position.step(p, 0.002, start[:3], goal[:3], 1.5, frame.rotation)
+        q = dmp.orientation.step(q, 0.002, start[3:], goal[3:], 1.5, frame.rotation)
+        assert np.array_equal(state.p, p.p) and np.array_equal(state.q, q.q)
+        assert np.array_equal(state.twist, np.concatenate([p.pd, q.omega]))
+        assert np.array_equal(state.accel, np.concatenate([p.pdd, q.omegad]))
+        assert state.s == p.s == q.s
