@@ -155,6 +155,10 @@ class Arm:
         """The TCP pose in the world."""
         return _se3(self.data.site_xmat[self.tcp_site_id], self.data.site_xpos[self.tcp_site_id])
 
+    def tcp_position(self) -> np.ndarray:
+        """The TCP position in the world, shape (3,) (a copy)."""
+        return self.data.site_xpos[self.tcp_site_id].copy()
+
     def tcp_pose_base(self) -> pin.SE3:
         """The TCP pose in the arm's base frame (the frame of the Pinocchio model)."""
         return self.base_pose().actInv(self.tcp_pose())

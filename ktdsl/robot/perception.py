@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
+from ktdsl.robot.vectors import norm
 from ktdsl.robot.world import MOUNT_SITE, World
 
 PERCEPTION_RATE = 30.0
@@ -114,7 +115,7 @@ class Perception:
     def distances(self, point: np.ndarray) -> dict[str, float]:
         """Distance, m, from a world point, shape (3,) (the TCP), to each perceived object's origin."""
         point = np.asarray(point, dtype=float)
-        return {name: float(np.linalg.norm(pose.pos - point)) for name, pose in self._poses.items()}
+        return {name: norm(pose.pos - point) for name, pose in self._poses.items()}
 
     def _sample(self, occlusion: bool) -> None:
         data = self._world.data

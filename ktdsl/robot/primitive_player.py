@@ -97,9 +97,11 @@ class PrimitivePlayer:
         self._goal_local[3:] = normalized(self._goal_local[3:])
         self._start = start
         self.elapsed = 0.0
+        self._finish = 0.0
         if primitive.motion == "dmp":
             self._dmp: PoseDMP | None = PoseDMP.from_primitive(primitive, self.params.dmp_stiffness)
             self._pose_state = PoseDMPState(start[:3], start[3:], twist.copy(), np.zeros(6), 1.0)
+            self._finish = self._dmp.duration / self.speed
         elif primitive.motion == "linear":
             self._dmp = None
             self._ds = LinearDS(speed=self.params.exec_speed, stiffness=self.params.dmp_stiffness)
@@ -133,6 +135,11 @@ class PrimitivePlayer:
         return self._now().goal.copy()
 
     @property
+    def past_duration(self) -> bool:
+        """Whether a DMP has run its demonstrated duration (scaled by τ); a linear motion always has."""
+        return self.elapsed >= self._finish
+
+    @property
     def reference(self) -> Reference:
         """The latest reference (the start pose at rest before the first step)."""
         return self._reference
@@ -164,9 +171,9 @@ class PrimitivePlayer:
         """
         tcp_pose = as_array("tcp_pose", tcp_pose, (7,))
         tcp_twist = as_array("tcp_twist", tcp_twist, (6,))
-        finish = self._dmp.duration / self.speed if self._dmp is not None else 0.0
-        if self.elapsed < finish:
+        if not self.past_duration:
             return False
+        finish = self._finish
         goal = self._now().goal
         position_error = float(np.linalg.norm(goal[:3] - tcp_pose[:3]))
         rotation_error = float(np.linalg.norm(rotation_vector(tcp_pose[3:], goal[3:])))

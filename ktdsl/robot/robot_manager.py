@@ -134,7 +134,7 @@ class SimRobotManager:
 
     def distances(self) -> Mapping[str, float]:
         """Distances to the objects available to the robot; one the person has lifted away is left out."""
-        distances = self.perception.distances(self.tcp_pose()[:3])
+        distances = self.perception.distances(self.arm.tcp_position())
         return {name: d for name, d in distances.items() if name not in self._away}
 
     def poll(self) -> Sequence[Event]:
@@ -171,7 +171,8 @@ class SimRobotManager:
             return True
         if name != self._motion or self._player is None:
             return False
-        return self._player.done(self.tcp_pose(), self.tcp_twist())
+        # The supervisor asks at every tick; the TCP's pose and twist are only worth making once it may be done.
+        return self._player.past_duration and self._player.done(self.tcp_pose(), self.tcp_twist())
 
     def announce(self, text: str) -> None:
         said = Announcement(self.now(), text)
