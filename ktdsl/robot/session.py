@@ -121,14 +121,15 @@ class Session:
         on_step: Callable[[Session], None] | None = None,
     ) -> None:
         """Step until ``until(self)`` holds or ``max_time`` sim s have passed (from now)."""
-        deadline = self.now + max_time
-        next_tick = self.now
-        wall_start, sim_start = time.monotonic(), self.now
+        now = self.now
+        deadline = now + max_time
+        next_tick = now
+        wall_start, sim_start = time.monotonic(), now
         steps_per_tick = max(1, round(TICK / self.robot.dt))
         step = 0
-        while self.now < deadline:
+        while now < deadline:
             if speech is not None:
-                for said in speech.due(self.now):
+                for said in speech.due(now):
                     self.robot.hear(said)
             if teacher is not None:
                 if self.supervisor.mode in (Mode.TEACH, Mode.WAITING_FOR_TEACHING):
@@ -142,16 +143,17 @@ class Session:
                 for utterance in coworker.step():
                     self.robot.hear(to_speech(utterance.text))
             self.robot.step()
+            now = self.now
             step += 1
-            if step % steps_per_tick == 0 or self.now >= next_tick:
+            if step % steps_per_tick == 0 or now >= next_tick:
                 self.supervisor.tick()
-                self.observer.after_tick(self.supervisor, self.now)
-                next_tick = self.now + TICK
+                self.observer.after_tick(self.supervisor, now)
+                next_tick = now + TICK
                 if until(self):
                     break
             if on_step is not None:
                 on_step(self)
             if realtime:
-                ahead = (self.now - sim_start) - (time.monotonic() - wall_start)
+                ahead = (now - sim_start) - (time.monotonic() - wall_start)
                 if ahead > 0.005:
                     time.sleep(ahead)

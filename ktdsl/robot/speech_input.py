@@ -99,6 +99,9 @@ class SpeechSchedule:
 
     def due(self, now: float) -> list[Speech]:
         """Everything to say at or before ``now``, in order."""
+        if not self._live and (not self._pending or self._pending[0].time > now):
+            # Asked at every physics step, and there is almost never anything to say.
+            return []
         with self._lock:
             live, self._live = list(self._live), deque()
         for raw in live:
