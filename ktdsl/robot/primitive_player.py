@@ -24,6 +24,7 @@ from ktdsl.robot.linear_ds import LinearDS, LinearDSState
 from ktdsl.robot.pose_dmp import PoseDMP, PoseDMPState, PoseTarget
 from ktdsl.robot.rotations import normalized, rotation_vector
 from ktdsl.robot.shapes import as_array
+from ktdsl.robot.vectors import norm
 
 ORIENTATION_TOLERANCE = 0.05
 """Orientation error under which a segment may be done, rad (about 3°)."""
@@ -173,19 +174,17 @@ class PrimitivePlayer:
         tcp_twist = as_array("tcp_twist", tcp_twist, (6,))
         if not self.past_duration:
             return False
-        finish = self._finish
         goal = self._now().goal
-        position_error = float(np.linalg.norm(goal[:3] - tcp_pose[:3]))
-        rotation_error = float(np.linalg.norm(rotation_vector(tcp_pose[3:], goal[3:])))
-        speed, spin = np.linalg.norm(tcp_twist[:3]), np.linalg.norm(tcp_twist[3:])
-        still = bool(speed < STILL_SPEED and spin < STILL_ANGULAR_SPEED)
+        position_error = norm(goal[:3] - tcp_pose[:3])
+        rotation_error = norm(rotation_vector(tcp_pose[3:], goal[3:]))
+        still = norm(tcp_twist[:3]) < STILL_SPEED and norm(tcp_twist[3:]) < STILL_ANGULAR_SPEED
         if position_error < self.params.goal_tolerance and rotation_error < ORIENTATION_TOLERANCE:
             return still
-        converged = float(np.linalg.norm(self._reference.pose[:3] - goal[:3])) < self.params.goal_tolerance
+        converged = norm(self._reference.pose[:3] - goal[:3]) < self.params.goal_tolerance
         return bool(
             still
             and converged
-            and self.elapsed >= finish + CONTACT_SETTLE
+            and self.elapsed >= self._finish + CONTACT_SETTLE
             and position_error < CONTACT_TOLERANCE
             and rotation_error < CONTACT_ROTATION_TOLERANCE
         )
