@@ -48,4 +48,4 @@ class Monitoring:
         if self.r_max <= self.r_min:
             return np.where(sigma <= self.r_min, self.lambda_min, self.lambda_max)
         lo, hi = sorted((self.lambda_min, self.lambda_max))
-        return np.clip(self.alpha * sigma + self.beta, lo, hi)
+        return np.minimum(np.maximum(self.alpha * sigma + self.beta, lo), hi)

@@ -142,7 +142,8 @@ class WorkingMemory:
         self._finishing: list[WMNode] = []
         self.humans: list[WMNode] = []
         """Every ``human`` node ever allocated, in allocation order (check ``alive`` before use)."""
-        self._levels: list[np.ndarray] = []
+        self._levels: list[tuple[np.ndarray, np.ndarray]] = []
+        """Alive node ids by depth from 1 down, each with their parents' ids."""
         self._levels_dirty = True
         self.winners: dict[Resource, WMNode | None] = {r: None for r in Resource}
         self.root = self._new_node(Expansion(NodeKind.ABSTRACT, Atom(name="alive"), (), Const(value=False)),
@@ -249,7 +250,8 @@ class WorkingMemory:
         n = self._n
         ids = np.flatnonzero(self.alive[:n])
         depths = self.depth[ids]
-        self._levels = [ids[depths == d] for d in range(1, int(depths.max(initial=0)) + 1)]
+        levels = [ids[depths == d] for d in range(1, int(depths.max(initial=0)) + 1)]
+        self._levels = [(level, self.parent[level]) for level in levels]
         self._levels_dirty = False
 
     def update(self, now: float, distances: Mapping[str, float], force: bool = False,
@@ -299,16 +301,16 @@ class WorkingMemory:
                     self._deallocate_children(node)
         if self._levels_dirty:
             self._rebuild_levels()
-        parent = self.parent[:n]
         acc = self.accomplished[:n] & alive
         acc[0] = False
-        count = np.bincount(parent[acc], minlength=n)
+        boost = self.k * np.bincount(self.parent[:n][acc], minlength=n)
+        gate = (self.obs_rel[:n] | finishing) & ~self.accomplished[:n]
         mu, enabled = self.mu, self.enabled
         mu[0], enabled[0] = 1.0, True
-        for level in self._levels:
-            p = parent[level]
-            mu[level] = mu[p] + self.k * count[p] + self.cued[level]
-            enabled[level] = enabled[p] & (self.obs_rel[level] | finishing[level]) & ~self.accomplished[level]
+        # The whole-array parts are made above, so each level costs a few gathers.
+        for level, p in self._levels:
+            mu[level] = mu[p] + boost[p] + self.cued[level]
+            enabled[level] = enabled[p] & gate[level]
         e = self.e[:n] = mu[:n] / lam
         self.next_check[:n] = np.where(due, now + 1.0 / e, self.next_check[:n])
         self._arbitrate(n)
@@ -320,7 +322,7 @@ class WorkingMemory:
         for res in Resource:
             mask = free & (self.resource[:n] == res.value)
             if mask.any():
-                self.winners[res] = self.nodes[int(np.argmax(np.where(mask, self.e[:n], -np.inf)))]
+                self.winners[res] = self.nodes[int(np.where(mask, self.e[:n], -np.inf).argmax())]
             else:
                 self.winners[res] = None
         if self.winners[Resource.GRIPPER] is not None:
