@@ -23,4 +23,5 @@ class GravityCompensation:
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), for joint angles ``q`` and velocities ``dq`` (shape (7,))."""
-        return np.clip(self.model.gravity(q), -TORQUE_LIMITS, TORQUE_LIMITS)
+        tau = self.model.gravity(q)
+        return np.minimum(np.maximum(tau, -TORQUE_LIMITS, out=tau), TORQUE_LIMITS, out=tau)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ktdsl.errors import RobotError
+from ktdsl.robot.vectors import norm
 
 
 @dataclass(frozen=True)
@@ -43,7 +44,7 @@ class ProximitySpheres:
         Ties go to the name that sorts first, so the same data always gives the same answer.
         """
         scaled = {
-            name: float(np.linalg.norm(point - np.asarray(centre)[:3])) / self.radius(name)
+            name: norm(point - np.asarray(centre)[:3]) / self.radius(name)
             for name, centre in centres.items()
             if name != exclude
         }
