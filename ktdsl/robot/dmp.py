@@ -72,7 +72,7 @@ class Basis(NamedTuple):
     def at(self, s: float) -> np.ndarray:
         """One row of :meth:`features` for a scalar phase, shape (N,): the control loop's fast path."""
         psi = np.exp(-self.widths * (s - self.centers) ** 2)
-        return (s / max(float(psi.sum()), 1e-300)) * psi
+        return (s / max(float(np.add.reduce(psi)), 1e-300)) * psi
 
     def features(self, s: ArrayLike) -> np.ndarray:
         """Rows ``s ψᵢ(s) / Σ ψ(s)``, shape (n, N) for ``s`` of shape (n,): f(s) = features(s) @ w."""

@@ -99,7 +99,6 @@ class SimRobotManager:
         self._away: set[str] = set()
         base = self.arm_model.base_pose
         self._base_rotation = base.rotation.copy()
-        self._base_rotation_t = self._base_rotation.T
         self._goal_frame_poses: dict[str, tuple[ObjectPose, np.ndarray]] = {}
 
     # The control loop ---------------------------------------------------------------------------------
@@ -276,8 +275,9 @@ class SimRobotManager:
         self._events.append(GripperEvent(pending.command, near=pending.near, holding=pending.holding))
 
     def _to_base(self, reference) -> CartesianReference:
-        rotation_t = self._base_rotation_t
+        rotation = self._base_rotation
         pose = self.arm_model.to_base(pose_to_se3(reference.pose))
-        twist = np.concatenate([rotation_t @ reference.twist[:3], rotation_t @ reference.twist[3:]])
-        accel = np.concatenate([rotation_t @ reference.accel[:3], rotation_t @ reference.accel[3:]])
+        # Each row of (2, 3) @ R is one half, linear or angular, turned by Rᵀ: both in one product.
+        twist = (reference.twist.reshape(2, 3) @ rotation).ravel()
+        accel = (reference.accel.reshape(2, 3) @ rotation).ravel()
         return CartesianReference(pose, twist, accel)

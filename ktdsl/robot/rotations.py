@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-_XYZW_TO_WXYZ = [3, 0, 1, 2]
+_XYZW_TO_WXYZ = np.array([3, 0, 1, 2])
 """Eigen stores a quaternion's coefficients as (x, y, z, w)."""
 
 
@@ -22,7 +22,7 @@ def matrix_to_quat(rotation: np.ndarray, near: np.ndarray | None = None) -> np.n
     or with ``w >= 0`` when ``near`` is None (so a stored pose has one spelling).
     """
     q = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()[_XYZW_TO_WXYZ]
-    flip = q[0] < 0.0 if near is None else float(q @ near) < 0.0
+    flip = q[0] < 0.0 if near is None else q.dot(near) < 0.0
     return -q if flip else q
 
 
