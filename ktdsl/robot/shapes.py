@@ -23,7 +23,7 @@ def as_array(name: str, value: ArrayLike, shape: tuple[int | None, ...]) -> np.n
     ):
         wanted = "(" + ", ".join("n" if want is None else str(want) for want in shape) + ")"
         raise RobotError(f"Expected {name} with shape {wanted}, got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise RobotError(f"Expected {name} to be finite, got NaN or infinity")
     return array
 
