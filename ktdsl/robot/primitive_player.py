@@ -55,6 +55,8 @@ class Reference(NamedTuple):
 
 
 class _GoalFrame(NamedTuple):
+    """The goal frame at one perceived pose of its object, and what the player derives from it."""
+
     key: bytes
     """The frame object's pose it was made from (empty for the world frame)."""
     frame: Frame
