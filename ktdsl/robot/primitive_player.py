@@ -19,13 +19,12 @@ from numpy.typing import ArrayLike
 from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Primitive
 from ktdsl.grammar.params import Params
-from ktdsl.robot.dmp import DMPState
 from ktdsl.robot.frames import Frame
 from ktdsl.robot.linear_ds import LinearDS, LinearDSState
-from ktdsl.robot.pose_dmp import PoseDMP
-from ktdsl.robot.quaternion_dmp import QuaternionDMPState
+from ktdsl.robot.pose_dmp import PoseDMP, PoseDMPState, PoseTarget
 from ktdsl.robot.rotations import normalized, rotation_vector
 from ktdsl.robot.shapes import as_array
+from ktdsl.robot.vectors import norm
 
 ORIENTATION_TOLERANCE = 0.05
 """Orientation error under which a segment may be done, rad (about 3°)."""
@@ -53,6 +52,18 @@ class Reference(NamedTuple):
     """Reference linear then angular velocity (6,)."""
     accel: np.ndarray
     """Acceleration feed-forward, linear then angular (6,)."""
+
+
+class _GoalFrame(NamedTuple):
+    """The goal frame at one perceived pose of its object, and what the player derives from it."""
+
+    key: bytes
+    """The frame object's pose it was made from (empty for the world frame)."""
+    frame: Frame
+    goal: np.ndarray
+    """The goal pose (7,) in the world."""
+    target: PoseTarget | None
+    """A DMP's goal terms; None for a linear primitive."""
 
 
 class PrimitivePlayer:
@@ -89,10 +100,11 @@ class PrimitivePlayer:
         self._goal_local[3:] = normalized(self._goal_local[3:])
         self._start = start
         self.elapsed = 0.0
+        self._finish = 0.0
         if primitive.motion == "dmp":
             self._dmp: PoseDMP | None = PoseDMP.from_primitive(primitive, self.params.dmp_stiffness)
-            self._p = DMPState(start[:3], twist[:3].copy(), np.zeros(3), 1.0)
-            self._q = QuaternionDMPState(start[3:], twist[3:].copy(), np.zeros(3), 1.0)
+            self._pose_state = PoseDMPState(start[:3], start[3:], twist.copy(), np.zeros(6), 1.0)
+            self._finish = self._dmp.duration / self.speed
         elif primitive.motion == "linear":
             self._dmp = None
             self._ds = LinearDS(speed=self.params.exec_speed, stiffness=self.params.dmp_stiffness)
@@ -100,15 +112,35 @@ class PrimitivePlayer:
         else:
             raise RobotError(f"Cannot play a '{primitive.motion}' primitive. Playable motions: dmp, linear")
         self._reference = Reference(start.copy(), twist.copy(), np.zeros(6))
+        self._goal_frame: _GoalFrame | None = None
+
+    def _now(self) -> _GoalFrame:
+        """The goal frame now, with what follows from it.
+
+        Perception samples far slower than the control loop steps, so these are derived again only
+        when the frame object's pose has changed.
+        """
+        pose = None if self._frame_pose_now is None else self._frame_pose_now()
+        key = b"" if pose is None else np.asarray(pose, dtype=float).tobytes()
+        if self._goal_frame is None or self._goal_frame.key != key:
+            frame = Frame.world() if pose is None else Frame.of_object(pose)
+            goal = frame.pose_to_world(self._goal_local)
+            target = None if self._dmp is None else self._dmp.target(self._start, goal)
+            self._goal_frame = _GoalFrame(key, frame, goal, target)
+        return self._goal_frame
 
     def frame(self) -> Frame:
         """The primitive's goal frame now."""
-        pose = None if self._frame_pose_now is None else self._frame_pose_now()
-        return Frame.world() if pose is None else Frame.of_object(pose)
+        return self._now().frame
 
     def goal(self) -> np.ndarray:
         """The goal pose (7,) re-referred to the world now."""
-        return self.frame().pose_to_world(self._goal_local)
+        return self._now().goal.copy()
+
+    @property
+    def past_duration(self) -> bool:
+        """Whether a DMP has run its demonstrated duration (scaled by τ); a linear motion always has."""
+        return self.elapsed >= self._finish
 
     @property
     def reference(self) -> Reference:
@@ -119,27 +151,17 @@ class PrimitivePlayer:
         """Advance the reference by ``dt`` s."""
         if not dt > 0.0:
             raise RobotError(f"Expected a positive control period, got {dt}")
-        frame = self.frame()
+        now = self._now()
         if self._dmp is None:
-            self._foa = self._ds.step(self._foa, frame.pose_to_world(self._goal_local), dt)
+            self._foa = self._ds.step(self._foa, now.goal, dt)
             self._reference = Reference(*self._foa)
         else:
-            self._reference = self._step_dmp(frame, dt)
+            # The state stays in the world; the goal and the forcing term are turned in from the frame.
+            assert now.target is not None
+            state = self._pose_state = self._dmp.step(self._pose_state, dt, now.target, self.speed, now.frame.rotation)
+            self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
         self.elapsed += dt
         return self._reference
-
-    def _step_dmp(self, frame: Frame, dt: float) -> Reference:
-        # The state stays in the world; the goal and the forcing term are turned in from the frame.
-        assert self._dmp is not None
-        goal = frame.pose_to_world(self._goal_local)
-        rotation = frame.rotation
-        self._p = self._dmp.position.step(self._p, dt, self._start[:3], goal[:3], self.speed, rotation)
-        self._q = self._dmp.orientation.step(self._q, dt, self._start[3:], goal[3:], self.speed, rotation)
-        return Reference(
-            np.concatenate([self._p.p, self._q.q]),
-            np.concatenate([self._p.pd, self._q.omega]),
-            np.concatenate([self._p.pdd, self._q.omegad]),
-        )
 
     def done(self, tcp_pose: ArrayLike, tcp_twist: ArrayLike) -> bool:
         """Sub-symbolic completion: within ``goal_tolerance`` and ``ORIENTATION_TOLERANCE`` of the goal, still.
@@ -152,21 +174,19 @@ class PrimitivePlayer:
         """
         tcp_pose = as_array("tcp_pose", tcp_pose, (7,))
         tcp_twist = as_array("tcp_twist", tcp_twist, (6,))
-        finish = self._dmp.duration / self.speed if self._dmp is not None else 0.0
-        if self.elapsed < finish:
+        if not self.past_duration:
             return False
-        goal = self.goal()
-        position_error = float(np.linalg.norm(goal[:3] - tcp_pose[:3]))
-        rotation_error = float(np.linalg.norm(rotation_vector(tcp_pose[3:], goal[3:])))
-        speed, spin = np.linalg.norm(tcp_twist[:3]), np.linalg.norm(tcp_twist[3:])
-        still = bool(speed < STILL_SPEED and spin < STILL_ANGULAR_SPEED)
+        goal = self._now().goal
+        position_error = norm(goal[:3] - tcp_pose[:3])
+        rotation_error = norm(rotation_vector(tcp_pose[3:], goal[3:]))
+        still = norm(tcp_twist[:3]) < STILL_SPEED and norm(tcp_twist[3:]) < STILL_ANGULAR_SPEED
         if position_error < self.params.goal_tolerance and rotation_error < ORIENTATION_TOLERANCE:
             return still
-        converged = float(np.linalg.norm(self._reference.pose[:3] - goal[:3])) < self.params.goal_tolerance
+        converged = norm(self._reference.pose[:3] - goal[:3]) < self.params.goal_tolerance
         return bool(
             still
             and converged
-            and self.elapsed >= finish + CONTACT_SETTLE
+            and self.elapsed >= self._finish + CONTACT_SETTLE
             and position_error < CONTACT_TOLERANCE
             and rotation_error < CONTACT_ROTATION_TOLERANCE
         )

@@ -23,7 +23,7 @@ from ktdsl.robot.cartesian_impedance import CartesianReference
 from ktdsl.robot.frames import reach_pose
 from ktdsl.robot.gripper import Gripper, GripperState
 from ktdsl.robot.mode_switch import ModeSwitch
-from ktdsl.robot.perception import Perception, grasped_object
+from ktdsl.robot.perception import ObjectPose, Perception, grasped_object
 from ktdsl.robot.primitive_player import PrimitivePlayer
 from ktdsl.robot.proximity import ProximitySpheres
 from ktdsl.robot.rotations import pose_to_se3, se3_to_pose
@@ -101,6 +101,7 @@ class SimRobotManager:
         """Where each object was last seen at rest: motions framed on one carried off by the person aim there."""
         base = self.arm_model.base_pose
         self._base_rotation = base.rotation.copy()
+        self._goal_frame_poses: dict[str, tuple[ObjectPose, np.ndarray]] = {}
 
     # The control loop ---------------------------------------------------------------------------------
 
@@ -134,7 +135,7 @@ class SimRobotManager:
 
     def distances(self) -> Mapping[str, float]:
         """Distances to the objects available to the robot; one the person has lifted away is left out."""
-        distances = self.perception.distances(self.tcp_pose()[:3])
+        distances = self.perception.distances(self.arm.tcp_position())
         return {name: d for name, d in distances.items() if name not in self._away}
 
     def poll(self) -> Sequence[Event]:
@@ -178,7 +179,8 @@ class SimRobotManager:
             return True
         if name != self._motion or self._player is None:
             return False
-        return self._player.done(self.tcp_pose(), self.tcp_twist())
+        # The supervisor asks at every tick; the TCP's pose and twist are only worth making once it may be done.
+        return self._player.past_duration and self._player.done(self.tcp_pose(), self.tcp_twist())
 
     def announce(self, text: str) -> None:
         said = Announcement(self.now(), text)
@@ -230,14 +232,23 @@ class SimRobotManager:
                 self._resting_pose[name] = np.concatenate([pose.pos, pose.quat])
 
     def _perceived_pose(self, name: str) -> np.ndarray:
-        """The pose whose goal frame holds ``name``'s goals: its own, or its reach frame if it is round."""
+        """The pose whose goal frame holds ``name``'s goals: its own, or its reach frame if it is round.
+
+        A playing primitive asks at every physics step, perception changes its answer at its own rate.
+        """
         if name in self._away:
             # Chasing an object in the person's hand would be unsafe; where it stood is what the motion knew.
             raw = self._resting_pose[name]
-        else:
-            pose = self.perception.pose(name)
-            raw = np.concatenate([pose.pos, pose.quat])
-        return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
+            return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
+        pose = self.perception.pose(name)
+        cached = self._goal_frame_poses.get(name)
+        if cached is not None and cached[0] is pose:
+            return cached[1]
+        raw = np.concatenate([pose.pos, pose.quat])
+        if name in self.reach_frames:
+            raw = reach_pose(raw, self.arm_model.base_pose.translation)
+        self._goal_frame_poses[name] = (pose, raw)
+        return raw
 
     def _observe_demonstration(self) -> None:
         assert self._segmenter is not None
@@ -279,8 +290,9 @@ class SimRobotManager:
         self._events.append(GripperEvent(pending.command, near=pending.near, holding=pending.holding))
 
     def _to_base(self, reference) -> CartesianReference:
-        rotation_t = self._base_rotation.T
+        rotation = self._base_rotation
         pose = self.arm_model.to_base(pose_to_se3(reference.pose))
-        twist = np.concatenate([rotation_t @ reference.twist[:3], rotation_t @ reference.twist[3:]])
-        accel = np.concatenate([rotation_t @ reference.accel[:3], rotation_t @ reference.accel[3:]])
+        # Each row of (2, 3) @ R is one half, linear or angular, turned by Rᵀ: both in one product.
+        twist = (reference.twist.reshape(2, 3) @ rotation).ravel()
+        accel = (reference.accel.reshape(2, 3) @ rotation).ravel()
         return CartesianReference(pose, twist, accel)
