@@ -68,6 +68,7 @@ class Supervisor:
         self.trace: list[str] = []
         """What happened, one line each with the time: dispatches, completions, allocations, effects."""
         self._started = False
+        self._handed_over = False
         self._control: ControlMode | None = None
         self._previous_segment: WMNode | None = None
         self._interrupted: WMNode | None = None
@@ -87,7 +88,10 @@ class Supervisor:
         self._collect_completions(now)
         for event in self.port.poll():
             self._handle(event, now)
-        for accomplished in self.wm.update(now, self.port.distances(), deallocate=self.mode is not Mode.TEACH):
+        # A hand-over changes who does what, so every behaviour is re-read at once, not when next due.
+        handed_over, self._handed_over = self._handed_over, False
+        for accomplished in self.wm.update(now, self.port.distances(), force=handed_over,
+                                           deallocate=self.mode is not Mode.TEACH):
             if accomplished.kind is NodeKind.ABSTRACT:
                 self._settle_segments(accomplished.instance)
         self._announce_human_turns(now)
@@ -174,6 +178,7 @@ class Supervisor:
 
     def _assign_to_person(self, behaviour: Term) -> None:
         """A hand-over (``i add water``): the person does ``behaviour``, so the robot's chain skips its segments."""
+        self._handed_over = True
         for node in self.wm.assign(behaviour):
             if node.kind is NodeKind.ABSTRACT:
                 self._settle_segments(node.instance)
