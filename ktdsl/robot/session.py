@@ -78,6 +78,11 @@ class TimingObserver:
                 self.order.append(node.text)
             if wm.accomplished[node.id] and timing.end is None and timing.start is not None:
                 timing.end = now
+        if wm.accomplished[wm.task.id]:
+            # The task's accomplishment deallocates the subtasks that ended with it in the same tick.
+            for timing in self.subtasks.values():
+                if timing.start is not None and timing.end is None:
+                    timing.end = now
 
 
 @dataclass
