@@ -58,8 +58,6 @@ class ReplayPort:
         self._events: list[Event] = []
         self._segmenter: Segmenter | None = None
         self._held: str | None = None
-        self._pickup: np.ndarray | None = None
-        """The recorded pose of the held object when the gripper closed on it."""
         self._speech = list(recording.speech)
 
     @property
@@ -73,8 +71,7 @@ class ReplayPort:
         self.index += 1
         t = self.now()
         if self._segmenter is not None:
-            # As live: the held object's sphere stays where it was picked up (see SimRobotManager).
-            self._emit(self._segmenter.observe(t, self.recording.tcp[self.index], self._object_poses()))
+            self._emit(self._segmenter.observe(t, self.recording.tcp[self.index], self._object_poses(), self._held))
         while self._speech and self._speech[0][0] <= t + 1e-9:
             _, text = self._speech.pop(0)
             self._hear(text)
@@ -88,9 +85,6 @@ class ReplayPort:
             near = self._near()
             self._events.append(GripperEvent(command, near=near, holding=self._held))
             self._held = near if command == "close" else None
-            self._pickup = None
-            if self._held is not None:
-                self._pickup = self.recording.object_poses[self.index][self.recording.objects.index(self._held)].copy()
         elif speech.words == ("done",) and self._segmenter is not None:
             self._emit(self._segmenter.finish(self.now()))
             self._segmenter = None
@@ -98,12 +92,9 @@ class ReplayPort:
 
     def _object_poses(self) -> dict[str, np.ndarray]:
         poses = self.recording.object_poses[self.index]
-        placed = {
-            name: self._pickup if name == self._held and self._pickup is not None else poses[k]
-            for k, name in enumerate(self.recording.objects)
-        }
         return {
-            name: reach_pose(pose, self.base) if name in self.reach_frames else pose for name, pose in placed.items()
+            name: reach_pose(poses[k], self.base) if name in self.reach_frames else poses[k]
+            for k, name in enumerate(self.recording.objects)
         }
 
     def _near(self) -> str | None:

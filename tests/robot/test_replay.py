@@ -41,13 +41,12 @@ def replay(recording: Recording, **kwargs) -> ReplayPort:
 def test_segments_are_cut_at_the_sphere_and_at_the_gripper():
     port = replay(approach())
     kinds = [(s.kind, s.target) for s in port.segments]
-    # After the grasp the held bottle's sphere stays where it was picked up: holding still there until
-    # "done" is a near-object motion at that place (how setting it back down is learned).
+    # After the grasp the held bottle has no sphere: holding still until "done" is a FOA in the world.
     assert kinds == [
         (SegmentKind.FOA, "water"),
         (SegmentKind.NOA, "water"),
         (SegmentKind.GRIPPER, "water"),
-        (SegmentKind.NOA, "water"),
+        (SegmentKind.FOA, "world"),
     ]
     foa, noa, _, _ = port.segments
     # The FOA ends on the first sample inside the default 0.12 m sphere.
