@@ -236,9 +236,8 @@ class SimRobotManager:
 
         A playing primitive asks at every physics step, perception changes its answer at its own rate.
         """
-        if name in self._away or name == self._held:
-            # Where it stood: chasing an object in the person's hand would be unsafe, and the goals of
-            # motions framed on the object in the robot's own hand (setting it back down) are kept there.
+        if name in self._away:
+            # Chasing an object in the person's hand would be unsafe; where it stood is what the motion knew.
             raw = self._resting_pose[name]
             return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
         pose = self.perception.pose(name)
@@ -254,9 +253,7 @@ class SimRobotManager:
     def _observe_demonstration(self) -> None:
         assert self._segmenter is not None
         poses = {name: self._perceived_pose(name) for name in self.perception.poses}
-        # The held object's sphere stays where it was picked up (its pose here), so putting it back is a
-        # near-object motion at that place, not part of whatever sphere the hand happens to be in.
-        closed = self._segmenter.observe(self.now(), self.tcp_pose(), poses)
+        closed = self._segmenter.observe(self.now(), self.tcp_pose(), poses, self._held)
         self._emit_segments(closed)
 
     def _close_segmentation(self) -> None:

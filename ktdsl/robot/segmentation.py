@@ -2,8 +2,7 @@
 
 A new segment starts when the TCP enters or leaves the proximity sphere (radius
 ``Params.proximity_radius``, centred at the body origin) of any object but the held one, and at each
-gripper command. (The Robot Manager passes the held object at the pose it was picked up from and
-does not name it as held, so setting it back down is a near-object motion at that place.) A motion segment inside a sphere is a NOA aimed at that object (the nearest, if
+gripper command. A motion segment inside a sphere is a NOA aimed at that object (the nearest, if
 several spheres hold the TCP) and is learned as a pose DMP; one outside every sphere is a FOA aimed at
 the object whose sphere it ends in, or at ``world``, and keeps only its end pose. Trajectories and goals
 are stored in the goal frame of the target (:mod:`ktdsl.robot.frames`), taken from the target's pose
