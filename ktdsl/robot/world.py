@@ -52,28 +52,23 @@ class World:
 
     def proximity_radii(self) -> dict[str, float]:
         """Per-object proximity radii from ``<numeric name="proximity:NAME" data="r"/>``, m."""
-        radii: dict[str, float] = {}
-        for i in range(self.model.nnumeric):
-            name = self.model.numeric(i).name
-            if name.startswith(PROXIMITY_PREFIX):
-                obj = name[len(PROXIMITY_PREFIX) :]
-                if obj not in self.objects:
-                    raise RobotError(f"numeric {name!r} names no object; objects: {', '.join(self.objects)}")
-                radii[obj] = float(self.model.numeric(i).data[0])
-        return radii
+        return self._object_numerics(PROXIMITY_PREFIX)
 
     def reach_frame_objects(self) -> frozenset[str]:
         """Objects whose taught goals live in their reach frame (``<numeric name="reach_frame:NAME" data="1"/>``)."""
-        names = set()
+        return frozenset(obj for obj, on in self._object_numerics(REACH_FRAME_PREFIX).items() if on)
+
+    def _object_numerics(self, prefix: str) -> dict[str, float]:
+        """The first value of each ``<numeric name="PREFIXNAME">``, by object NAME; a non-object is an error."""
+        values: dict[str, float] = {}
         for i in range(self.model.nnumeric):
             name = self.model.numeric(i).name
-            if name.startswith(REACH_FRAME_PREFIX):
-                obj = name[len(REACH_FRAME_PREFIX) :]
+            if name.startswith(prefix):
+                obj = name[len(prefix) :]
                 if obj not in self.objects:
                     raise RobotError(f"numeric {name!r} names no object; objects: {', '.join(self.objects)}")
-                if self.model.numeric(i).data[0]:
-                    names.add(obj)
-        return frozenset(names)
+                values[obj] = float(self.model.numeric(i).data[0])
+        return values
 
     def body_id(self, name: str) -> int:
         """The body id of an object (or any body), with the valid object names on a miss."""
