@@ -17,7 +17,7 @@ from ktdsl.robot.session import Session
 from ktdsl.robot.speech_input import SpeechProblem, SpeechSchedule
 from ktdsl.robot.success import SuccessJudge, Verdict
 from ktdsl.robot.teacher import SimulatedTeacher
-from ktdsl.robot.teaching import learned_region, learned_target, teaching_time, write_back
+from ktdsl.robot.teaching import learned_region, learned_target, write_back
 from ktdsl.robot.world import build_world
 from ktdsl.runtime.ltm import LTM
 from ktdsl.runtime.supervisor import Mode
@@ -56,12 +56,15 @@ class RunReport:
     speech_problems: tuple[SpeechProblem, ...]
     wm_dump: str
     seed: int
-    teaching_time: float = 0.0
-    """Sim s from ``teach`` to ``done`` when the robot was taught during the run (summed over rounds)."""
     teaching_rounds: tuple[tuple[float, float], ...] = ()
     """``(teach, done)`` sim s of each teaching round during the run, in order."""
     diff: str = ""
     """What the run's teaching wrote into the task file (or library), as a unified diff."""
+
+    @property
+    def teaching_time(self) -> float:
+        """Sim s from ``teach`` to ``done`` when the robot was taught during the run (summed over rounds)."""
+        return sum(end - start for start, end in self.teaching_rounds)
 
     def to_json(self) -> dict:
         return {
@@ -196,7 +199,6 @@ def run_task(
         speech_problems=tuple(schedule.problems),
         wm_dump=session.supervisor.dump_text(),
         seed=seed,
-        teaching_time=teaching_time(session.observer, finished),
         teaching_rounds=tuple(
             (start, finished if end is None else end) for start, end in session.observer.teach_rounds
         ),
