@@ -25,17 +25,32 @@ PUNCTUATION = {
     "&": "AMPERSAND", "|": "VBAR", "~": "TILDE", ":": "COLON", "=": "EQUAL",
 }
 _TOKEN = re.compile(
-    r"""(?P<WS>[ \t\f\r\n]+)
-      | (?P<COMMENT>%[^\n]*)
+    r"""[ \t\f\r\n]*
+    (?: (?P<COMMENT>%[^\n]*)
       | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
       | (?P<NUMBER>-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)
       | (?P<STRING>"(?:\\.|[^"\\\n])*")
-      | (?P<PUNCT>->|>=|[()\[\],.&|~:=])""",
+      | (?P<PUNCT>->|>=|[()\[\],.&|~:=])
+      | (?P<END>\Z))""",
     re.VERBOSE,
 )
-
+"""One match per token, the whitespace before it included (half the matches of a separate WS class)."""
 
 _ATTRIBUTE = re.compile(r"[a-z][A-Za-z0-9_]*")
+_new_str = str.__new__
+
+
+def _token(kind: str, value: str, start: int, line: int, column: int, end: int) -> Token:
+    """A Lark token on one line; builds the slots directly (Lark's ``Token(...)`` costs twice as much)."""
+    token = _new_str(Token, value)
+    token.type = kind
+    token.value = value
+    token.start_pos = start
+    token.line = token.end_line = line
+    token.column = column
+    token.end_column = column + len(value)
+    token.end_pos = end
+    return token
 
 
 class KtLexer(Lexer):
@@ -49,26 +64,32 @@ class KtLexer(Lexer):
     def lex(self, lexer_state: LexerState, parser_state) -> Iterator[Token]:
         text = lexer_state.text.text if hasattr(lexer_state.text, "text") else lexer_state.text
         states = parser_state.parse_conf.parse_table.states
+        state_stack = parser_state.state_stack
         line, line_start, position, end = 1, 0, 0, len(text)
-        match = _TOKEN.match
+        match, count_newlines, find_newline = _TOKEN.match, text.count, text.rfind
         while position < end:
             found = match(text, position)
             if found is None:
-                accepts = set(states[parser_state.position])
-                raise UnexpectedCharacters(
-                    text, position, line, position - line_start + 1, allowed=accepts, state=parser_state
-                )
-            kind, value, start = found.lastgroup, found.group(), position
-            position = found.end()
-            if kind == "WS":
-                newlines = value.count("\n")
+                # Only whitespace can precede a character no token starts with.
+                stop = end - len(text[position:].lstrip(" \t\f\r\n"))
+                newlines = count_newlines("\n", position, stop)
                 if newlines:
-                    line += newlines
-                    line_start = start + value.rfind("\n") + 1
-                continue
+                    line, line_start = line + newlines, find_newline("\n", position, stop) + 1
+                accepts = set(states[state_stack[-1]])
+                raise UnexpectedCharacters(text, stop, line, stop - line_start + 1, allowed=accepts, state=parser_state)
+            kind = found.lastgroup
+            start = found.start(kind)
+            if start != position:
+                newlines = count_newlines("\n", position, start)
+                if newlines:
+                    line, line_start = line + newlines, find_newline("\n", position, start) + 1
+            if kind == "END":
+                return
+            value = found.group(kind)
+            position = found.end()
             column = start - line_start + 1
             if kind == "NAME":
-                accepts = states[parser_state.position]
+                accepts = states[state_stack[-1]]
                 if value[0].isupper() or value[0] == "_":
                     kind = "VAR"
                 else:
@@ -87,9 +108,8 @@ class KtLexer(Lexer):
                             kind, value, position = "STATE", f"{value}.{attribute.group()}", attribute.end()
             elif kind == "PUNCT":
                 kind = PUNCTUATION[value]
-            token = Token(kind, value, start, line, column, line, column + len(value), position)
-            if kind == "COMMENT":
+            elif kind == "COMMENT":
                 if self.on_comment is not None:
-                    self.on_comment(token)
+                    self.on_comment(_token(kind, value, start, line, column, position))
                 continue
-            yield token
+            yield _token(kind, value, start, line, column, position)

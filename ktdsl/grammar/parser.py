@@ -293,12 +293,20 @@ def parse_text(text: str, path: str = "<string>") -> TaskFile:
 @contextmanager
 def _no_cyclic_gc() -> Iterator[None]:
     """A parse allocates a few hundred thousand small objects that all survive; left on, the cyclic
-    collector rescans the growing heap again and again and doubles the parse time."""
+    collector rescans the growing heap again and again and doubles the parse time.
+
+    Turned back on, its first young-generation pass would still walk every new node once (a fifth of
+    a large parse) and promote them to the middle generation, to be walked again there. The nodes are
+    long-lived by construction, so they go straight to the oldest generation (freeze, then unfreeze),
+    which the collector scans only as it does for any long-lived data.
+    """
     enabled = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
+        gc.freeze()
+        gc.unfreeze()
         if enabled:
             gc.enable()
 
