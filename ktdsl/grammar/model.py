@@ -7,37 +7,39 @@ moves text around.
 
 from __future__ import annotations
 
+from operator import itemgetter
 from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
 
-class Span:
+class Span(tuple):
     """Where a node starts in its file (1-based line and column). Always equal to any other span.
 
-    A plain immutable class rather than a pydantic model: a large file has one per node, and
-    validating them was a fifth of the parse time. Pydantic only checks the type.
+    A tuple rather than a pydantic model or a slotted class: a large file has one per node, and
+    validating them was a fifth of the parse time; a tuple is immutable as it is, and the parser builds
+    it in C with ``tuple.__new__(Span, (path, line, column, end_line))``. Pydantic only checks the type.
     """
 
-    __slots__ = ("path", "line", "column", "end_line")
+    __slots__ = ()
 
-    path: str
-    line: int
-    column: int
-    end_line: int | None
+    def __new__(cls, path: str = "<string>", line: int = 1, column: int = 1, end_line: int | None = None):
+        return tuple.__new__(cls, (path, line, column, end_line))
+
+    path: str = property(itemgetter(0))  # type: ignore[assignment]
+    line: int = property(itemgetter(1))  # type: ignore[assignment]
+    column: int = property(itemgetter(2))  # type: ignore[assignment]
+    end_line: int | None = property(itemgetter(3))  # type: ignore[assignment]
     """The line the node ends on, when it came from source (the formatter keeps blank lines with it)."""
 
-    def __init__(self, path: str = "<string>", line: int = 1, column: int = 1, end_line: int | None = None):
-        object.__setattr__(self, "path", path)
-        object.__setattr__(self, "line", line)
-        object.__setattr__(self, "column", column)
-        object.__setattr__(self, "end_line", end_line)
-
-    def __setattr__(self, name: str, value: object) -> None:
-        raise AttributeError(f"Span is immutable; cannot set {name}")
+    def __getnewargs__(self) -> tuple:
+        return tuple(self)
 
     def __eq__(self, other: object) -> bool:
         return True
+
+    def __ne__(self, other: object) -> bool:
+        return False
 
     def __hash__(self) -> int:
         return 0

@@ -7,6 +7,7 @@ import re
 import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import partial
 from pathlib import Path
 
 from lark import Lark, Token, Transformer
@@ -43,6 +44,9 @@ from ktdsl.grammar.syntax_errors import describe_syntax_error
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
 
+# ``Span(path, line, column, end_line)`` without a Python call frame: one per node (model.Span).
+_new_span = partial(tuple.__new__, Span)
+
 PRIMITIVE_KINDS = ("dmp", "linear", "gripper")
 PRIMITIVE_FIELDS = ("frame", "duration", "start", "goal", "weights", "command")
 
@@ -61,7 +65,7 @@ class _Context:
         self.comments = []
 
     def token_span(self, token: Token) -> Span:
-        return Span(path=self.path, line=token.line, column=token.column, end_line=token.end_line)
+        return _new_span((self.path, token.line, token.column, token.end_line))
 
     def located(self, message: str, span: Span) -> KtSemanticError:
         return KtSemanticError(
@@ -104,22 +108,26 @@ class _ToModel(Transformer):
         self.ctx = context
 
     def _statement_span(self, keyword: Token, dot: Token) -> Span:
-        return Span(path=self.ctx.path, line=keyword.line, column=keyword.column, end_line=dot.end_line)
+        return _new_span((self.ctx.path, keyword.line, keyword.column, dot.end_line))
 
     def start(self, items):
         return tuple(items)
 
     # Terms.
+    # The hottest callbacks build their span inline (one Python call less per node).
     def atom(self, items):
-        return Atom(name=str(items[0]), span=self.ctx.token_span(items[0]))
+        token = items[0]
+        return Atom(name=token.value, span=_new_span((self.ctx.path, token.line, token.column, token.end_line)))
 
     def var(self, items):
-        return Var(name=str(items[0]), span=self.ctx.token_span(items[0]))
+        token = items[0]
+        return Var(name=token.value, span=_new_span((self.ctx.path, token.line, token.column, token.end_line)))
 
     def compound(self, items):
         functor = items[0]
         name = functor.value[:-1] if functor.type == "FUNCTOR" else functor.value
-        return Compound(functor=name, args=tuple(items[1:]), span=self.ctx.token_span(functor))
+        span = _new_span((self.ctx.path, functor.line, functor.column, functor.end_line))
+        return Compound(functor=name, args=tuple(items[1:]), span=span)
 
     # Conditions.
     def true(self, items):
@@ -129,7 +137,8 @@ class _ToModel(Transformer):
         return Const(value=False, span=self.ctx.token_span(items[0]))
 
     def state_var(self, items):
-        span = self.ctx.token_span(items[0])
+        first = items[0]
+        span = _new_span((self.ctx.path, first.line, first.column, first.end_line))
         if len(items) == 1:
             name, attribute = items[0].value.split(".")
         else:
