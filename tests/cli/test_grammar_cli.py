@@ -126,3 +126,13 @@ def test_bench_parse_prints_throughput():
     assert result.exit_code == 0
     assert result.stdout.startswith("schemas: 200")
     assert "schemas/s" in result.stdout
+    assert "ratio ktdsl / Lark alone (cpu min):" in result.stdout
+
+
+def test_bench_parse_json_has_both_parsers_and_their_ratio():
+    result = runner.invoke(app, ["bench", "parse", "--schemas", "50", "--repeat", "2", "--format", "json"])
+    assert result.exit_code == 0
+    figures = json.loads(result.stdout)
+    assert figures["repeats"] == 2
+    assert figures["ktdsl"]["cpu_min_s"] <= figures["ktdsl"]["cpu_median_s"]
+    assert figures["ratio_cpu_min"] == figures["ktdsl"]["cpu_min_s"] / figures["lark"]["cpu_min_s"]

@@ -115,3 +115,30 @@ def test_parse_file_keeps_the_path_as_given(tmp_path):
     assert parse_file(path).statements[0].span.path == str(path)
     with pytest.raises(KtSyntaxError, match="no such task file"):
         parse_file(tmp_path / "missing.kt")
+
+
+def test_span_is_immutable_equal_to_any_span_and_survives_pickle_and_copy():
+    import copy
+    import pickle
+
+    span = parse_text("\n  task foo.\n", "t.kt").statements[0].span
+    assert (span.path, span.line, span.column, span.end_line) == ("t.kt", 2, 3, 2)
+    assert span == model.Span() and hash(span) == hash(model.Span("other.kt", 9, 9))
+    with pytest.raises(AttributeError):
+        span.line = 3  # type: ignore[misc]
+    for clone in (pickle.loads(pickle.dumps(span)), copy.deepcopy(span)):
+        assert (clone.path, clone.line, clone.column, clone.end_line) == ("t.kt", 2, 3, 2)
+
+
+def test_a_parse_leaves_the_garbage_collector_as_it_found_it():
+    import gc
+
+    assert gc.isenabled()
+    parse_text("task foo.")
+    assert gc.isenabled() and gc.get_freeze_count() == 0
+    gc.disable()
+    try:
+        parse_text("task foo.")
+        assert not gc.isenabled()
+    finally:
+        gc.enable()
