@@ -57,3 +57,14 @@ def test_spaced_functor_and_state_variable_mean_the_same():
     assert spaced == compact
     open_task = compact.statements[0]
     assert open_task.post.operands[1].subject.span.column == 36
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "column"),
+    [("task a.\n\n   @ b.", 3, 4), ("task a.   \n\t!x", 2, 2), ("\n\n\n   'x'", 4, 4), ('task a. % c\n  "abc', 2, 3)],
+)
+def test_bad_character_after_blank_lines_and_indentation_is_located(text, line, column):
+    # The tokenizer matches the whitespace before a token with it; the error points past it.
+    with pytest.raises(KtSyntaxError) as raised:
+        parse_text(text)
+    assert (raised.value.location.line, raised.value.location.column) == (line, column)
