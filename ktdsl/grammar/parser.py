@@ -284,10 +284,6 @@ _PARSER = Lark(
     transformer=_ToModel(_CONTEXT),
     lexer_callbacks={"COMMENT": _CONTEXT.on_comment},
 )
-# Lark keeps each rule's name as a grammar token, a str subclass whose Python ``__eq__`` then runs on
-# every reduction, when the LALR loop looks the name up in its goto table of plain strings.
-for _rule in _PARSER.rules:
-    _rule.origin.name = str(_rule.origin.name)
 
 
 def parse_text(text: str, path: str = "<string>") -> TaskFile:
