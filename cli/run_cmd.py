@@ -53,6 +53,14 @@ def run(
     force: Annotated[
         bool, typer.Option("--force", help="With --demo: store a teaching round even if it fails its expects.")
     ] = False,
+    connect: Annotated[
+        str | None, typer.Option(help="Run on a real Franka (or franky-sim) at franka://HOST instead of simulating.")
+    ] = None,
+    poses: Annotated[
+        str | None,
+        typer.Option(help="With --connect: the objects' poses, a .json/.yaml file or a module:function hook "
+                          "[default: the scene's placement under --seed, objects not physical].")
+    ] = None,
 ) -> None:
     """Run FILE in simulation. Speech lines on stdin: teach, done, open, close, stop, repeat, an object name.
 
@@ -68,6 +76,17 @@ def run(
 
     if speed <= 0:
         raise typer.BadParameter("--speed must be positive")
+    if connect is not None:
+        simulated_only = {"--scenario": scenario, "--demo": demo, "--library": library, "--video": video,
+                          "--snapshots": snapshots, "--plot": plot, "--wm-svg": wm_svg}
+        given = [flag for flag, value in simulated_only.items() if value is not None]
+        if given:
+            raise typer.BadParameter(f"{', '.join(given)} need(s) the simulation; a --connect run has no simulated "
+                                     "world or person")
+        run_on_arm(file, connect, poses, seed, speed, max_time, output)
+        return
+    if poses is not None:
+        raise typer.BadParameter("--poses says where the objects are for a real arm; give it with --connect")
     interactive = sys.stdin is not None and sys.stdin.isatty()
     # The view redraws in place, so only on a terminal; piped output keeps one line per event.
     viewing = live is not LiveMode.off and output is RunFormat.text and stdout.is_terminal
@@ -147,3 +166,56 @@ def run(
         for path in written:
             stdout.print(f"wrote {path}")
     raise typer.Exit(0 if report.success else 3)
+
+
+def run_on_arm(file: Path, connect: str, poses: str | None, seed: int, speed: float, max_time: float,
+               output: RunFormat) -> None:
+    """``kt run --connect``: the taught task on a Franka; speech lines apply as they arrive on stdin."""
+    from ktdsl.robot.franka.address import AddressError, parse_address
+    from ktdsl.robot.franka.arm import ConnectionLost
+    from ktdsl.robot.manager.connected import run_connected
+    from ktdsl.robot.people.speech_input import SpeechSchedule
+
+    try:
+        address = parse_address(connect)
+    except AddressError as error:
+        raise typer.BadParameter(str(error)) from None
+    schedule = SpeechSchedule()
+    if sys.stdin is not None:
+        schedule.follow(sys.stdin)
+
+    def said(time: float, text: str) -> None:
+        if output is RunFormat.text:
+            stdout.print(f"{time:7.2f} s  robot: {text}")
+
+    if output is RunFormat.text:
+        stdout.print(f"connecting to {address} to run {file}")
+    try:
+        report = run_connected(file, address, poses=poses, seed=seed, speech=schedule, speed=speed,
+                               max_time=max_time, on_announce=said)
+    except ConnectionLost as lost:
+        stderr.print(f"error: {lost}; the run stopped and nothing was written")
+        raise typer.Exit(3) from None
+    except KtError as error:
+        raise fail(error) from None
+    except KeyboardInterrupt:
+        stderr.print("interrupted: the arm was brought to rest; nothing was written")
+        raise typer.Exit(130) from None
+    for problem in schedule.problems:
+        stderr.print(problem.render())
+    for problem in report.diagnostics:
+        stderr.print(f"warning: {problem}")
+    if output is RunFormat.json:
+        stdout.print(json.dumps(report.to_json(), indent=2))
+    else:
+        stdout.print(f"\n{'ACCOMPLISHED' if report.accomplished else 'NOT ACCOMPLISHED'}: {file} on {address}, "
+                     f"{report.time_s:.1f} s (nothing is judged physically on a real arm)")
+        stdout.print("  order: " + ", ".join(report.order))
+        for done_at, name, error, lag in report.reached:
+            stdout.print(f"  {name:<16} done at {done_at:7.2f} s: TCP {error * 1000:5.1f} mm from its goal, "
+                         f"{lag * 1000:4.1f} mm from its set-point")
+        for stop in report.stops:
+            stdout.print(f"  stop at {stop.heard_at:.2f} s ({stop.speed:.2f} m/s): halted in "
+                         f"{stop.robot_s * 1000:.0f} ms of robot time ({stop.wall_s * 1000:.0f} ms wall), "
+                         f"then held within {stop.drift_m * 1000:.1f} mm")
+    raise typer.Exit(0 if report.accomplished else 3)

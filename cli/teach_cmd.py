@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from contextlib import nullcontext
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from cli.console import fail, note, stderr, stdout
 from cli.media_options import SnapshotsOption, VideoOption, WMSvgOption, media_probe
 from ktdsl.errors import KtError
+
+if TYPE_CHECKING:
+    from ktdsl.robot.manager.teaching import TeachReport
 
 
 def teach(
@@ -44,6 +47,17 @@ def teach(
     force: Annotated[
         bool, typer.Option("--force", help="Store the demonstration even if it fails its expects (with a warning).")
     ] = False,
+    connect: Annotated[
+        str | None, typer.Option(help="Guide a real Franka (or franky-sim) at franka://HOST and teach from that.")
+    ] = None,
+    poses: Annotated[
+        str | None,
+        typer.Option(help="With --connect: the objects' poses, a .json/.yaml file or a module:function hook "
+                          "[default: the scene's placement under --seed, objects not physical].")
+    ] = None,
+    duration: Annotated[
+        float | None, typer.Option(help="With --connect: stop recording after this many s (else `stop` or Ctrl-C).")
+    ] = None,
 ) -> None:
     """Teach FILE from one demonstration, then write what was learned back into it (see `git diff`).
 
@@ -57,6 +71,18 @@ def teach(
 
     if not file.is_file():
         raise fail(KtError(f"{file}: no such task file"))
+    if connect is not None:
+        given = [flag for flag, value in {"--demo": demo, "--replay": replay, "--video": video,
+                                          "--snapshots": snapshots, "--wm-svg": wm_svg}.items() if value is not None]
+        if given:
+            raise typer.BadParameter(f"{', '.join(given)} cannot be combined with --connect: the demonstration is "
+                                     "the guided arm's")
+        if duration is not None and duration <= 0:
+            raise typer.BadParameter("--duration must be positive")
+        teach_on_arm(file, connect, poses, seed, duration, record, out, library, fresh, force, quiet)
+        return
+    if poses is not None or duration is not None:
+        raise typer.BadParameter("--poses and --duration are for a guided real arm; give them with --connect")
     # A recording is segmented without a simulation: nothing to watch.
     viewing = live and replay is None and stdout.is_terminal
     if demo is None and replay is None:
@@ -93,6 +119,13 @@ def teach(
             stderr.print(f"wrote {path}")
         raise fail(error) from None
     written = [] if probe is None else probe.written
+    print_summary(file, report, record)
+    for path in written:
+        stdout.print(f"wrote {path}")
+
+
+def print_summary(file: Path, report: TeachReport, record: Path | None) -> None:
+    """What the teaching learned, how the demonstration was judged, and the diff written."""
     stdout.print(f"\nTaught {file} in {report.teaching_time:.1f} s of demonstration: {len(report.segments)} segments")
     for segment in report.segments:
         stdout.print(f"  {segment.name:<16} {segment.kind:<8} -> {segment.subtask:<16} {segment.duration:6.2f} s")
@@ -111,5 +144,45 @@ def teach(
         stdout.print(f"Recorded the demonstration in {record}")
     stdout.print(f"\nWorking memory after teaching:\n{report.wm_dump}")
     stdout.print(report.diff if report.diff else f"{report.path}: unchanged (the same demonstration was taught before)")
-    for path in written:
-        stdout.print(f"wrote {path}")
+
+
+def teach_on_arm(file: Path, connect: str, poses: str | None, seed: int, duration: float | None,
+                 record: Path | None, out: Path | None, library: Path | None, fresh: bool, force: bool,
+                 quiet: bool) -> None:
+    """``kt teach --connect``: record the guided arm until `stop`, Ctrl-C or --duration, then teach from it."""
+    import sys
+
+    from ktdsl.robot.franka.address import AddressError, parse_address
+    from ktdsl.robot.franka.arm import ConnectionLost
+    from ktdsl.robot.manager.connected import teach_connected
+    from ktdsl.robot.manager.teaching import DemonstrationRejected
+    from ktdsl.robot.people.speech_input import SpeechSchedule
+
+    try:
+        address = parse_address(connect)
+    except AddressError as error:
+        raise typer.BadParameter(str(error)) from None
+    schedule = SpeechSchedule()
+    if sys.stdin is not None:
+        schedule.follow(sys.stdin)
+
+    def progress(line: str) -> None:
+        if not quiet and (" segment " in line or " announce " in line or " heard " in line):
+            stdout.print(line)
+
+    stdout.print(f"connecting to {address}: guide the arm; type close / open for the gripper, stop to finish")
+    try:
+        report, recording = teach_connected(
+            file, address, poses=poses, seed=seed, speech=schedule, duration=duration, record=record, out=out,
+            library=library, reuse=not fresh, force=force, on_progress=progress, on_note=note,
+            on_announce=lambda time, text: stdout.print(f"{time:7.2f} s  robot: {text}"))
+    except ConnectionLost as lost:
+        stderr.print(f"error: {lost}; nothing was written")
+        raise typer.Exit(3) from None
+    except DemonstrationRejected as rejected:
+        stderr.print(f"error: {rejected}")
+        raise typer.Exit(3) from None
+    except KtError as error:
+        raise fail(error) from None
+    stdout.print(f"Recorded {len(recording.t)} samples over {recording.t[-1]:.1f} s of guiding")
+    print_summary(file, report, record)

@@ -27,7 +27,13 @@ ROTATIONAL_STIFFNESS = 200.0
 """N·m/rad, the paper's gain."""
 GUIDING_DAMPING = (15.0, 15.0, 15.0, 1.5, 1.5, 1.5)
 """N·s/m and N·m·s/rad while guided: the hand feels a light drag, and a let-go arm drifts to rest."""
-POSTURE_STIFFNESS = 5.0
+BRAKING_DAMPING = (160.0, 160.0, 160.0, 28.0, 28.0, 28.0)
+"""N·s/m and N·m·s/rad while holding: critical for the ~3 kg an arm's TCP weighs in the paper's stiffness
+(2·√(2000·3)), where franky's default, 2·√K, is critical only for 1 kg and lets a stopped arm overshoot and ring.
+"""
+GAINS_TIME_CONSTANT = 0.01
+"""s over which franky's real-time loop blends a change of gains (its default, 0.1 s, would delay a stop)."""
+POSTURE_STIFFNESS = 1.0
 """N·m/rad pulling the elbow towards its posture at connection, in the null space of the TCP task."""
 GRIPPER_SPEED = 0.05
 """m/s, the Franka hand's top speed."""
@@ -134,7 +140,9 @@ class FrankaArm:
                 self.robot,
                 translational_stiffness=TRANSLATIONAL_STIFFNESS,
                 rotational_stiffness=ROTATIONAL_STIFFNESS,
+                damping=np.array(BRAKING_DAMPING),
                 posture_task=franky.PostureTask(self.robot.current_joint_state.position, stiffness=POSTURE_STIFFNESS),
+                gains_time_constant=GAINS_TIME_CONSTANT,
             )
         except (RuntimeError, franky.Exception) as error:
             raise self._lose(str(error)) from None
@@ -150,12 +158,6 @@ class FrankaArm:
             return
         rotation = self.base.rotation.T
         self._tracker.set_target(target, franky.Twist(rotation @ twist[:3], rotation @ twist[3:]))
-
-    def stiff(self) -> None:
-        """The paper's gains (after guiding)."""
-        assert self._tracker is not None
-        self._tracker.set_gains(translational_stiffness=TRANSLATIONAL_STIFFNESS,
-                                rotational_stiffness=ROTATIONAL_STIFFNESS, posture_stiffness=POSTURE_STIFFNESS)
 
     def guide(self) -> None:
         """Zero stiffness, a light drag: the arm floats on its own gravity compensation and follows a hand."""

@@ -62,8 +62,8 @@ class FrankaPort:
         self._held_offset: pin.SE3 | None = None
         """The held object's pose in the TCP frame, fixed when the fingers closed on it."""
         self._seen_at = -np.inf
-        self.reached: list[tuple[float, str, float]] = []
-        """``(time, segment, position error m)`` of each motion segment when it was done."""
+        self.reached: list[tuple[float, str, float, float]] = []
+        """``(time, segment, TCP to goal m, TCP to set-point m)`` of each motion segment when it was done."""
         self._start, self._tcp, self._twist = arm.state()
         self._now = 0.0
         self._snapshot = self._look()
@@ -143,7 +143,9 @@ class FrankaPort:
             return False
         done = self._player.past_duration and self._player.done(self._tcp, self._twist)
         if done:
-            self.reached.append((self._now, name, float(np.linalg.norm(self._player.goal()[:3] - self._tcp[:3]))))
+            tcp = self._tcp[:3]
+            self.reached.append((self._now, name, float(np.linalg.norm(self._player.goal()[:3] - tcp)),
+                                 float(np.linalg.norm(self._player.reference.pose[:3] - tcp))))
         return done
 
     def announce(self, text: str) -> None:

@@ -12,7 +12,7 @@ import tempfile
 import time
 from collections.abc import Callable, Mapping
 from contextlib import ExitStack
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,6 +36,7 @@ from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.world import build_world
 from ktdsl.runtime.ltm import LTM
 from ktdsl.runtime.supervisor import Mode, Supervisor
+from ktdsl.runtime.terms import term_text
 
 CONTROL_PERIOD = 0.005
 """Wall s between set-points streamed to the arm (200 Hz; franky's own torque loop runs at 1 kHz)."""
@@ -100,6 +101,8 @@ class StopTiming:
     """TCP speed when it was heard, m/s."""
     robot_s: float
     wall_s: float
+    drift_m: float = 0.0
+    """How far the TCP moved from where it halted while it held (until the next motion or the end), m."""
 
 
 @dataclass(frozen=True)
@@ -110,8 +113,8 @@ class ConnectedRunReport:
     time_s: float
     """Robot s from the start to the task's accomplishment (or to the end of the run)."""
     order: tuple[str, ...]
-    reached: tuple[tuple[float, str, float], ...]
-    """``(time, segment, distance m of the TCP from the goal)`` of each motion segment when it was done."""
+    reached: tuple[tuple[float, str, float, float], ...]
+    """``(time, segment, TCP to goal m, TCP to set-point m)`` of each motion segment when it was done."""
     announcements: tuple[tuple[float, str], ...]
     diagnostics: tuple[str, ...]
     stops: tuple[StopTiming, ...]
@@ -123,10 +126,11 @@ class ConnectedRunReport:
             "accomplished": self.accomplished,
             "time_s": round(self.time_s, 3),
             "order": list(self.order),
-            "segments": [{"name": name, "done_at": round(t, 3), "goal_error_m": round(error, 5)}
-                         for t, name, error in self.reached],
+            "segments": [{"name": name, "done_at": round(t, 3), "goal_error_m": round(error, 5),
+                          "setpoint_error_m": round(lag, 5)} for t, name, error, lag in self.reached],
             "stops": [{"heard_at": round(s.heard_at, 3), "speed_m_s": round(s.speed, 4),
-                       "halted_after_robot_s": round(s.robot_s, 4), "halted_after_wall_s": round(s.wall_s, 4)}
+                       "halted_after_robot_s": round(s.robot_s, 4), "halted_after_wall_s": round(s.wall_s, 4),
+                       "drift_while_held_m": round(s.drift_m, 5)}
                       for s in self.stops],
             "announcements": [{"time": round(t, 3), "text": text} for t, text in self.announcements],
             "diagnostics": list(self.diagnostics),
@@ -169,8 +173,10 @@ def run_connected(
                           reach_frames=setting.reach_frames, speed=speed, on_announce=on_announce)
         supervisor = Supervisor(ltm, port, mode=Mode.EXECUTE)
         observer = TimingObserver()
+        port.announce(f"connected to {address}: running {term_text(program.task)}")
         next_tick = 0.0
         stopping: tuple[float, float, float] | None = None
+        halted_at: np.ndarray | None = None
         for wall in _paced(CONTROL_PERIOD):
             for said in schedule.due(port.now()):
                 port.hear(said)
@@ -180,7 +186,13 @@ def run_connected(
             if stopping is not None and port.tcp_speed() < STILL_SPEED:
                 heard, heard_wall, moving = stopping
                 stops.append(StopTiming(heard, moving, port.now() - heard, time.monotonic() - heard_wall))
-                stopping = None
+                stopping, halted_at = None, port.tcp_pose()[:3]
+            if halted_at is not None:
+                if supervisor.mode is Mode.STOPPED:
+                    drift = float(np.linalg.norm(port.tcp_pose()[:3] - halted_at))
+                    stops[-1] = replace(stops[-1], drift_m=max(stops[-1].drift_m, drift))
+                else:
+                    halted_at = None
             if port.now() >= next_tick:
                 supervisor.tick()
                 observer.after_tick(supervisor, port.now())
