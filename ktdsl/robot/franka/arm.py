@@ -27,9 +27,10 @@ ROTATIONAL_STIFFNESS = 200.0
 """N·m/rad, the paper's gain."""
 GUIDING_DAMPING = (15.0, 15.0, 15.0, 1.5, 1.5, 1.5)
 """N·s/m and N·m·s/rad while guided: the hand feels a light drag, and a let-go arm drifts to rest."""
-BRAKING_DAMPING = (160.0, 160.0, 160.0, 28.0, 28.0, 28.0)
-"""N·s/m and N·m·s/rad while holding: critical for the ~3 kg an arm's TCP weighs in the paper's stiffness
-(2·√(2000·3)), where franky's default, 2·√K, is critical only for 1 kg and lets a stopped arm overshoot and ring.
+BRAKING_DAMPING = (250.0, 250.0, 250.0, 28.0, 28.0, 28.0)
+"""N·s/m and N·m·s/rad: critical at the paper's stiffness for the ~8 kg an FR3's TCP weighs at most when
+stretched out (2·√(2000·8)); franky's default, 2·√K, is critical only for 1 kg and lets a stopped arm overshoot
+and ring. It acts on the error to the set-point's twist, so it slows no motion that follows its set-point.
 """
 GAINS_TIME_CONSTANT = 0.01
 """s over which franky's real-time loop blends a change of gains (its default, 0.1 s, would delay a stop)."""

@@ -17,6 +17,7 @@ from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Primitive
 from ktdsl.grammar.params import Params
 from ktdsl.robot.franka.arm import FrankaArm, GripperResult
+from ktdsl.robot.franka.braking import Braking
 from ktdsl.robot.franka.poses import PoseSnapshot, PoseSource
 from ktdsl.robot.geometry.frames import reach_pose
 from ktdsl.robot.geometry.rotations import pose_to_se3, se3_to_pose
@@ -55,6 +56,7 @@ class FrankaPort:
         self._period = 1.0 / params.perception_rate
         self._events: list[Event] = []
         self._player: PrimitivePlayer | None = None
+        self._braking: Braking | None = None
         self._motion: str | None = None
         self._pending_gripper: tuple[str | None, str, str | None, str | None] | None = None
         self._gripper_done: str | None = None
@@ -78,11 +80,12 @@ class FrankaPort:
         self._now = robot_time - self._start
         if self._now - self._seen_at >= self._period:
             self._snapshot = self._look()
-        if self._player is not None:
-            dt = self._now - before
-            if dt > 0:
-                reference = self._player.step(dt)
-                self.arm.track(reference.pose, reference.twist)
+        dt = self._now - before
+        if dt > 0 and self._player is not None:
+            reference = self._player.step(dt)
+            self.arm.track(reference.pose, reference.twist)
+        elif dt > 0 and self._braking is not None:
+            self.arm.track(*self._braking.step(dt))
         finished = self.arm.gripper_result()
         if finished is not None:
             self._settle_gripper(finished)
@@ -111,9 +114,12 @@ class FrankaPort:
         if mode is ControlMode.TEACH:
             # Demonstrations on a real arm are recorded and taught whole (`kt teach --connect`), not mid-run.
             self.announce("I cannot be taught during a run on this arm: holding; teach with kt teach --connect")
+        # Brake from where the arm is, at the speed its set-point moves (a stop mid-motion), to rest; hold there.
+        if self._player is not None:
+            self._braking = Braking(self._tcp, self._player.reference.twist)
+        elif self._braking is None:
+            self._braking = Braking(self._tcp, np.zeros(6))
         self._player, self._motion = None, None
-        # Hold where the arm is now, at rest: after `stop` the damping brings it to a halt at once.
-        self.arm.track(self._tcp, np.zeros(6))
 
     def dispatch(self, name: str, primitive: Primitive) -> None:
         if primitive.motion == "gripper":
@@ -134,6 +140,7 @@ class FrankaPort:
         elif frame != "world":
             frame_pose = lambda: self._goal_frame_pose(frame)  # noqa: E731
         self._player = PrimitivePlayer(primitive, frame_pose, self._tcp, self.params, speed=self.speed)
+        self._braking = None
         self._motion = name
 
     def segment_done(self, name: str) -> bool:
