@@ -23,7 +23,8 @@ ROBOT_ROOMS = {
     "learning": {"geometry"},
     "people": {"geometry", "sim"},
     "judging": {"geometry", "sim"},
-    "manager": {"geometry", "sim", "control", "learning", "people", "judging", "media"},
+    "franka": {"geometry", "learning"},
+    "manager": {"geometry", "sim", "control", "learning", "people", "judging", "media", "franka"},
 }
 """The rooms of ``ktdsl/robot/`` and the rooms each may import (the README's Layout section draws them)."""
 
