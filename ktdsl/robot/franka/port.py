@@ -61,6 +61,9 @@ class FrankaPort:
         self._pending_gripper: tuple[str | None, str, str | None, str | None] | None = None
         self._gripper_done: str | None = None
         self._held: str | None = None
+        self._released: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        """Where the hand let go of each object, with the source's pose of it then: until the source reports
+        it elsewhere (a fixed file never does), the object is where it was let go."""
         self._held_offset: pin.SE3 | None = None
         """The held object's pose in the TCP frame, fixed when the fingers closed on it."""
         self._seen_at = -np.inf
@@ -183,6 +186,9 @@ class FrankaPort:
     def object_poses(self) -> dict[str, np.ndarray]:
         """The objects' world poses now: the source's, the held object's carried by the hand."""
         poses = dict(self._snapshot.objects)
+        for name, (let_go, reported) in self._released.items():
+            if np.array_equal(poses.get(name), reported):
+                poses[name] = let_go
         if self._held is not None and self._held_offset is not None:
             poses[self._held] = se3_to_pose(pose_to_se3(self._tcp) * self._held_offset)
         return poses
@@ -217,11 +223,13 @@ class FrankaPort:
             grasped = near is not None and (result.succeeded or not self._snapshot.physical)
             if near is not None and not grasped:
                 self.announce(f"the fingers closed on nothing near {near} ({result.width * 1000:.0f} mm apart)")
-            self._held = near if grasped else None
-            self._held_offset = None
-            if self._held is not None:
-                self._held_offset = pose_to_se3(self._tcp).actInv(pose_to_se3(self._snapshot.objects[self._held]))
-        else:
+            self._held, self._held_offset = None, None
+            if grasped:
+                where = self.object_poses()[near]
+                self._released.pop(near, None)
+                self._held, self._held_offset = near, pose_to_se3(self._tcp).actInv(pose_to_se3(where))
+        elif self._held is not None:
+            self._released[self._held] = (self.object_poses()[self._held], self._snapshot.objects[self._held])
             self._held, self._held_offset = None, None
         self._events.append(GripperEvent(command, near=near, holding=holding))
 

@@ -267,7 +267,9 @@ def record_guided(
                     times.append(port.now())
                     tcps.append(port.tcp_pose())
                     rows.append(np.stack([objects[name] for name in names]))
-                    next_sample += 1.0 / rate
+                    # On the rate's grid of robot time; a robot clock that lagged skips what it missed.
+                    while next_sample <= port.now():
+                        next_sample += 1.0 / rate
                 if stop or (duration is not None and port.now() >= duration):
                     break
         except KeyboardInterrupt:
