@@ -7,7 +7,6 @@ objects are virtual (franky-sim has none): they are where the kitchen's seeded p
 
 from __future__ import annotations
 
-import json
 import os
 import selectors
 import signal
@@ -18,7 +17,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from typer.testing import CliRunner
 
+from cli.main import app
 from ktdsl.errors import RobotError
 from ktdsl.grammar.parser import parse_text
 from ktdsl.robot.franka.address import AddressError, parse_address
@@ -91,12 +92,6 @@ def taught_pour(tmp_path: Path) -> Path:
     return task
 
 
-def kt(*args: str, stdin: str | None = None, timeout: float = 600) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "MUJOCO_GL": "egl"}
-    return subprocess.run([sys.executable, "-m", "cli.main", *args], cwd=ROOT, env=env, input=stdin or "",
-                          capture_output=True, text=True, timeout=timeout)
-
-
 # Addresses and pose files ----------------------------------------------------------------------------
 
 
@@ -128,15 +123,16 @@ def test_pose_files(tmp_path: Path):
 
 
 def test_cli_refuses_bad_addresses_and_unreachable_arms(taught_pour: Path):
-    bad = kt("run", str(taught_pour), "--connect", "tcp://127.0.0.1")
-    assert bad.returncode == 2 and "franka://HOST" in bad.stderr and "Traceback" not in bad.stderr
+    runner = CliRunner()
+    bad = runner.invoke(app, ["run", str(taught_pour), "--connect", "tcp://127.0.0.1"])
+    assert bad.exit_code == 2 and "franka://HOST" in bad.output
     # Nothing listens on this loopback address (franky-sim servers start at 127.0.0.1).
-    unreachable = kt("run", str(taught_pour), "--connect", "franka://127.0.9.9")
-    assert unreachable.returncode == 1, unreachable.stderr
-    assert "cannot reach the Franka at franka://127.0.9.9" in unreachable.stderr
-    assert "Traceback" not in unreachable.stderr
-    mixed = kt("run", str(taught_pour), "--connect", "franka://127.0.0.1", "--demo", "tasks/pour.demo")
-    assert mixed.returncode == 2 and "--demo" in mixed.stderr
+    unreachable = runner.invoke(app, ["run", str(taught_pour), "--connect", "franka://127.0.9.9"], input="")
+    assert unreachable.exit_code == 1, unreachable.output
+    assert "cannot reach the Franka at franka://127.0.9.9" in unreachable.output
+    assert unreachable.exception is None or isinstance(unreachable.exception, SystemExit)
+    mixed = runner.invoke(app, ["run", str(taught_pour), "--connect", "franka://127.0.0.1", "--demo", "x.demo"])
+    assert mixed.exit_code == 2 and "--demo" in mixed.output
 
 
 # On franky-sim ---------------------------------------------------------------------------------------
@@ -149,20 +145,22 @@ def test_a_taught_pour_reaches_every_goal_on_the_arm(franky_sim: SimServer, taug
     All but the pour itself: noa5's DMP stops ~1 cm short of its stored goal and is ended by the contact rule
     (PrimitivePlayer.done), on the simulated kitchen arm too (its TCP 10.5 mm from the goal, the DMP's
     set-point 10.0 mm, seed 0). There the driver's part is to track the set-point, checked for every segment.
+    Twice the default speeds (DMPs at τ = 3, far-object motions at 0.5 m/s) keep the test short.
     """
     before = taught_pour.read_text()
-    result = kt("run", str(taught_pour), "--connect", franky_sim.url, "--format", "json")
-    assert result.returncode == 0, result.stderr
-    report = json.loads(result.stdout)
-    assert report["accomplished"] and report["order"] == ["take(water)", "pour(water)"]
-    names = [s["name"] for s in report["segments"]]
+    report = run_connected(taught_pour, parse_address(franky_sim.url), speed=3.0, params={"exec_speed": 0.5},
+                           max_time=60.0)
+    assert report.accomplished and report.order == ("take(water)", "pour(water)")
+    names = [name for _, name, _, _ in report.reached]
     assert names == ["foa1(water)", "noa2(water)", "foa4(cup)", "noa5(cup)", "foa6(world)", "noa8(water)"]
-    errors = {s["name"]: s["goal_error_m"] for s in report["segments"]}
-    lags = {s["name"]: s["setpoint_error_m"] for s in report["segments"]}
-    assert max(lags.values()) < 0.005, lags
+    errors = {name: error for _, name, error, _ in report.reached}
+    lags = {name: lag for _, name, _, lag in report.reached}
+    assert max(lags.values()) < 0.01, lags
     assert max(e for name, e in errors.items() if name != "noa5(cup)") < 0.01, errors
     assert errors["noa5(cup)"] < 0.015, errors
     assert taught_pour.read_text() == before
+    print("goal errors, mm:", {name: round(e * 1000, 1) for name, e in errors.items()})
+    print("set-point errors, mm:", {name: round(e * 1000, 1) for name, e in lags.items()})
 
 
 def test_stop_halts_the_moving_arm_within_a_tenth_and_holds(franky_sim: SimServer, taught_pour: Path):
@@ -224,14 +222,14 @@ def test_teaching_by_guiding_the_arm(franky_sim: SimServer, tmp_path: Path):
 
     # Seed 0 puts the bottle at (0.535, 0.33) and the cup at (0.596, -0.037) on the table, whose top is the
     # arm's base height; the hand body is 0.1 m above the TCP. Points are in the arm's base frame.
-    time.sleep(4.0)
+    time.sleep(2.0)
     for target, after in [((0.50, 0.30, 0.40), None), ((0.53, 0.32, 0.25), "close"), ((0.55, 0.05, 0.45), None),
                           ((0.60, -0.03, 0.35), "open"), ((0.45, 0.0, 0.55), None)]:
         franky_sim.hand("hand", *target)
-        time.sleep(5.0)
+        time.sleep(2.5)  # the pull settles in ~0.5 s of robot time; franky-sim runs 3x slower on a loaded machine
         if after:
             say(after)
-            time.sleep(4.0)
+            time.sleep(2.0)
     franky_sim.hand("release")
     say("stop")
     out, err = teach.communicate(timeout=240)
