@@ -15,6 +15,13 @@ from cli.console import fail, note, stderr, stdout
 from cli.media_options import PlotOption, SnapshotsOption, VideoOption, WMSvgOption, media_probe
 from ktdsl.errors import KtError
 
+PosesOption = Annotated[
+    str | None,
+    typer.Option(help="With --connect: the objects' poses, a .json/.yaml file or a module:function hook "
+                      "[default: the scene's placement under --seed, objects not physical]."),
+]
+"""``--poses`` of ``kt run`` and ``kt teach`` on a connected arm (docs/franka.md)."""
+
 
 class RunFormat(StrEnum):
     text = "text"
@@ -56,11 +63,7 @@ def run(
     connect: Annotated[
         str | None, typer.Option(help="Run on a real Franka (or franky-sim) at franka://HOST instead of simulating.")
     ] = None,
-    poses: Annotated[
-        str | None,
-        typer.Option(help="With --connect: the objects' poses, a .json/.yaml file or a module:function hook "
-                          "[default: the scene's placement under --seed, objects not physical].")
-    ] = None,
+    poses: PosesOption = None,
 ) -> None:
     """Run FILE in simulation. Speech lines on stdin: teach, done, open, close, stop, repeat, an object name.
 
@@ -171,18 +174,10 @@ def run(
 def run_on_arm(file: Path, connect: str, poses: str | None, seed: int, speed: float, max_time: float,
                output: RunFormat) -> None:
     """``kt run --connect``: the taught task on a Franka; speech lines apply as they arrive on stdin."""
-    from ktdsl.robot.franka.address import AddressError, parse_address
     from ktdsl.robot.franka.arm import ConnectionLost
     from ktdsl.robot.manager.connected import run_connected
-    from ktdsl.robot.people.speech_input import SpeechSchedule
 
-    try:
-        address = parse_address(connect)
-    except AddressError as error:
-        raise typer.BadParameter(str(error)) from None
-    schedule = SpeechSchedule()
-    if sys.stdin is not None:
-        schedule.follow(sys.stdin)
+    address, schedule = arm_and_speech(connect)
 
     def said(time: float, text: str) -> None:
         if output is RunFormat.text:
@@ -219,3 +214,18 @@ def run_on_arm(file: Path, connect: str, poses: str | None, seed: int, speed: fl
                          f"{stop.robot_s * 1000:.0f} ms of robot time ({stop.wall_s * 1000:.0f} ms wall), "
                          f"then held within {stop.drift_m * 1000:.1f} mm")
     raise typer.Exit(0 if report.accomplished else 3)
+
+
+def arm_and_speech(connect: str):
+    """The ``--connect`` address (a bad one is a usage error) and speech that applies as it arrives on stdin."""
+    from ktdsl.robot.franka.address import AddressError, parse_address
+    from ktdsl.robot.people.speech_input import SpeechSchedule
+
+    try:
+        address = parse_address(connect)
+    except AddressError as error:
+        raise typer.BadParameter(str(error)) from None
+    schedule = SpeechSchedule()
+    if sys.stdin is not None:
+        schedule.follow(sys.stdin)
+    return address, schedule

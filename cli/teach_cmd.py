@@ -10,6 +10,7 @@ import typer
 
 from cli.console import fail, note, stderr, stdout
 from cli.media_options import SnapshotsOption, VideoOption, WMSvgOption, media_probe
+from cli.run_cmd import PosesOption
 from ktdsl.errors import KtError
 
 if TYPE_CHECKING:
@@ -50,11 +51,7 @@ def teach(
     connect: Annotated[
         str | None, typer.Option(help="Guide a real Franka (or franky-sim) at franka://HOST and teach from that.")
     ] = None,
-    poses: Annotated[
-        str | None,
-        typer.Option(help="With --connect: the objects' poses, a .json/.yaml file or a module:function hook "
-                          "[default: the scene's placement under --seed, objects not physical].")
-    ] = None,
+    poses: PosesOption = None,
     duration: Annotated[
         float | None, typer.Option(help="With --connect: stop recording after this many s (else `stop` or Ctrl-C).")
     ] = None,
@@ -150,21 +147,12 @@ def teach_on_arm(file: Path, connect: str, poses: str | None, seed: int, duratio
                  record: Path | None, out: Path | None, library: Path | None, fresh: bool, force: bool,
                  quiet: bool) -> None:
     """``kt teach --connect``: record the guided arm until `stop`, Ctrl-C or --duration, then teach from it."""
-    import sys
-
-    from ktdsl.robot.franka.address import AddressError, parse_address
+    from cli.run_cmd import arm_and_speech
     from ktdsl.robot.franka.arm import ConnectionLost
     from ktdsl.robot.manager.connected import teach_connected
     from ktdsl.robot.manager.teaching import DemonstrationRejected
-    from ktdsl.robot.people.speech_input import SpeechSchedule
 
-    try:
-        address = parse_address(connect)
-    except AddressError as error:
-        raise typer.BadParameter(str(error)) from None
-    schedule = SpeechSchedule()
-    if sys.stdin is not None:
-        schedule.follow(sys.stdin)
+    address, schedule = arm_and_speech(connect)
 
     def progress(line: str) -> None:
         if not quiet and (" segment " in line or " announce " in line or " heard " in line):

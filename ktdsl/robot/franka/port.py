@@ -21,7 +21,7 @@ from ktdsl.robot.franka.braking import Braking
 from ktdsl.robot.franka.poses import PoseSnapshot, PoseSource
 from ktdsl.robot.geometry.frames import reach_pose
 from ktdsl.robot.geometry.rotations import pose_to_se3, se3_to_pose
-from ktdsl.robot.learning.primitive_player import PrimitivePlayer
+from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.runtime.interface import ControlMode, Event, GripperEvent, Speech
 
@@ -135,13 +135,7 @@ class FrankaPort:
         if frame != "world" and frame not in objects:
             raise RobotError(f"primitive {name} is in the frame of {frame!r}; the pose source knows "
                              f"{', '.join(sorted(objects)) or 'no objects'}")
-        frame_pose = None
-        if frame != "world" and primitive.motion == "dmp":
-            # As in simulation: a near-object motion aims where its object was when it began.
-            latched = self._goal_frame_pose(frame)
-            frame_pose = lambda: latched  # noqa: E731
-        elif frame != "world":
-            frame_pose = lambda: self._goal_frame_pose(frame)  # noqa: E731
+        frame_pose = frame_pose_source(primitive, self._goal_frame_pose)
         self._player = PrimitivePlayer(primitive, frame_pose, self._tcp, self.params, speed=self.speed)
         self._braking = None
         self._motion = name
@@ -172,12 +166,6 @@ class FrankaPort:
     def tcp_speed(self) -> float:
         """The TCP's linear speed at the last step, m/s."""
         return float(np.linalg.norm(self._twist[:3]))
-
-    def motion_goal(self) -> tuple[str, np.ndarray] | None:
-        """The playing motion segment's name and its goal pose (7,) in the world now, if one is playing."""
-        if self._player is None or self._motion is None:
-            return None
-        return self._motion, self._player.goal()
 
     @property
     def held(self) -> str | None:

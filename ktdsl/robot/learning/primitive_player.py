@@ -43,6 +43,22 @@ FramePoseFn = Callable[[], ArrayLike | None]
 """Returns the frame object's world pose (7,) now, or None for the world frame."""
 
 
+def frame_pose_source(primitive: Primitive, pose_of: Callable[[str], ArrayLike]) -> FramePoseFn | None:
+    """How a dispatched primitive's player reads its frame: None for the world, else from ``pose_of(frame)``.
+
+    A near-object motion (``dmp``) aims where its object was when it began: a finger that brushes the jar
+    on the way in would otherwise push it, move the goal with it, and chase it across the table. A
+    far-object motion follows its object as perceived.
+    """
+    frame = primitive.frame
+    if frame == "world":
+        return None
+    if primitive.motion == "dmp":
+        latched = pose_of(frame)
+        return lambda: latched
+    return lambda: pose_of(frame)
+
+
 class Reference(NamedTuple):
     """What the Cartesian impedance controller tracks at one control step (world frame)."""
 

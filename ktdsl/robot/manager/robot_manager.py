@@ -22,7 +22,7 @@ from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.robot.geometry.frames import reach_pose
 from ktdsl.robot.geometry.rotations import pose_to_se3, se3_to_pose
-from ktdsl.robot.learning.primitive_player import PrimitivePlayer
+from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
 from ktdsl.robot.manager.levelling import BeforeHold, Levelling, before_hold
@@ -181,14 +181,7 @@ class SimRobotManager:
         frame = primitive.frame
         if frame != "world" and frame not in self.world.objects:
             raise RobotError(f"primitive {name} is in the frame of {frame!r}; objects: {', '.join(self.world.objects)}")
-        frame_pose = None
-        if frame != "world" and primitive.motion == "dmp":
-            # A near-object motion aims where its object was when it began: a finger that brushes the jar
-            # on the way in would otherwise push it, move the goal with it, and chase it across the table.
-            latched = self._perceived_pose(frame)
-            frame_pose = lambda: latched  # noqa: E731
-        elif frame != "world":
-            frame_pose = lambda: self._perceived_pose(frame)  # noqa: E731
+        frame_pose = frame_pose_source(primitive, self._perceived_pose)
         self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed)
         self._motion = name
 
