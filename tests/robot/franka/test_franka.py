@@ -122,17 +122,31 @@ def test_pose_files(tmp_path: Path):
         assert message in str(caught.value), (name, str(caught.value))
 
 
+def unboxed(output: str) -> str:
+    """Typer's usage error without its box: one line, single spaces."""
+    return " ".join(output.replace("│", " ").split())
+
+
 def test_cli_refuses_bad_addresses_and_unreachable_arms(taught_pour: Path):
     runner = CliRunner()
     bad = runner.invoke(app, ["run", str(taught_pour), "--connect", "tcp://127.0.0.1"])
-    assert bad.exit_code == 2 and "franka://HOST" in bad.output
+    assert bad.exit_code == 2 and "franka://HOST" in unboxed(bad.output)
     # Nothing listens on this loopback address (franky-sim servers start at 127.0.0.1).
     unreachable = runner.invoke(app, ["run", str(taught_pour), "--connect", "franka://127.0.9.9"], input="")
     assert unreachable.exit_code == 1, unreachable.output
     assert "cannot reach the Franka at franka://127.0.9.9" in unreachable.output
     assert unreachable.exception is None or isinstance(unreachable.exception, SystemExit)
     mixed = runner.invoke(app, ["run", str(taught_pour), "--connect", "franka://127.0.0.1", "--demo", "x.demo"])
-    assert mixed.exit_code == 2 and "--demo" in mixed.output
+    assert mixed.exit_code == 2 and "--demo" in unboxed(mixed.output)
+    alone = runner.invoke(app, ["run", str(taught_pour), "--poses", "p.json"])
+    assert alone.exit_code == 2 and "give it with --connect" in unboxed(alone.output)
+    teach = runner.invoke(app, ["teach", str(taught_pour), "--connect", "franka://h:80"])
+    assert teach.exit_code == 2 and "port 1337" in unboxed(teach.output)
+    # The pose source is read before connecting, so a bad one is named even with no arm about.
+    poses = taught_pour.parent / "poses.json"
+    poses.write_text('{"objects": {"cup": [0.6, 0, 0.75, 1, 0, 0, 0]}}')
+    missing = runner.invoke(app, ["run", str(taught_pour), "--connect", "franka://127.0.9.9", "--poses", str(poses)])
+    assert missing.exit_code == 1 and "no pose for cap, coffee, spoon, tea, water" in missing.output
 
 
 # On franky-sim ---------------------------------------------------------------------------------------
