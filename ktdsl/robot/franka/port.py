@@ -97,6 +97,9 @@ class FrankaPort:
         """What the person said: the robot obeys gripper commands itself, the supervisor gets the rest."""
         if speech.words in (("open",), ("close",)):
             self._command_gripper(speech.words[0], name=None)
+        elif speech.words == ("stop",):
+            # Brake at once, not at the supervisor's next tick: its hold then keeps this braking going.
+            self._brake()
         self._events.append(speech)
 
     # RobotPort ----------------------------------------------------------------------------------------
@@ -117,7 +120,10 @@ class FrankaPort:
         if mode is ControlMode.TEACH:
             # Demonstrations on a real arm are recorded and taught whole (`kt teach --connect`), not mid-run.
             self.announce("I cannot be taught during a run on this arm: holding; teach with kt teach --connect")
-        # Brake from where the arm is, at the speed its set-point moves (a stop mid-motion), to rest; hold there.
+        self._brake()
+
+    def _brake(self) -> None:
+        """Brake from where the arm is, at the speed its set-point moves (a stop mid-motion), to rest; hold there."""
         if self._player is not None:
             self._braking = Braking(self._tcp, self._player.reference.twist)
         elif self._braking is None:

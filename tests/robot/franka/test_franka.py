@@ -187,6 +187,8 @@ def test_stop_halts_the_moving_arm_within_a_tenth_and_holds(franky_sim: SimServe
     report = run_connected(taught_pour, parse_address(franky_sim.url), speech=SpeechSchedule(lines), max_time=4.0)
     assert not problems and not report.accomplished
     (stop,) = report.stops
+    print(f"stop: heard at {stop.speed:.3f} m/s, still after {stop.robot_s * 1000:.0f} ms robot time "
+          f"({stop.wall_s * 1000:.0f} ms wall), settled {stop.drift_m * 1000:.1f} mm")
     assert stop.speed > 0.1, "the arm was not moving when it heard stop"
     assert stop.robot_s < 0.1, stop
     assert stop.drift_m < 0.01, stop
