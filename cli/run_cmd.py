@@ -18,7 +18,7 @@ from ktdsl.errors import KtError
 PosesOption = Annotated[
     str | None,
     typer.Option(help="With --connect: the objects' poses, a .json/.yaml file or a module:function hook "
-                      "[default: the scene's placement under --seed, objects not physical]."),
+                      "(default: the scene's placement under --seed, objects not physical)."),
 ]
 """``--poses`` of ``kt run`` and ``kt teach`` on a connected arm (docs/franka.md)."""
 
