@@ -1,7 +1,9 @@
-"""``kt bench sim``: the real-time factor of the whole simulated robot stack on one core."""
+"""``kt bench sim``: the real-time factor of the whole simulated robot stack on one core, beside physics alone."""
 
 from __future__ import annotations
 
+import json
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -13,18 +15,47 @@ from ktdsl.errors import KtError
 DEFAULT_SCENE = Path(__file__).resolve().parents[2] / "scenes" / "kitchen.xml"
 
 
+class SimFormat(StrEnum):
+    text = "text"
+    json = "json"
+
+
 def bench_sim(
     scene: Annotated[Path, typer.Option(help="The MJCF scene.")] = DEFAULT_SCENE,
-    seconds: Annotated[float, typer.Option(help="Sim s to time for each case.")] = 5.0,
+    seconds: Annotated[float, typer.Option(min=0.01, help="Sim s to time for each case.")] = 5.0,
+    output: Annotated[SimFormat, typer.Option("--format", help="text table, or JSON rows.")] = SimFormat.text,
 ) -> None:
-    """Real-time factor of arm + scene + impedance control + perception, with and without particles."""
+    """Real-time factor of arm + scene + impedance control + perception, and of the same motion's physics alone.
+
+    Times are CPU times of this process (one thread), so other processes' load does not count.
+    """
     from ktdsl.bench.sim_bench import bench_sim as run_bench
 
     try:
         results = [run_bench(scene, seconds, particles=p) for p in (False, True)]
     except KtError as error:
         raise fail(error) from None
-    stdout.print(f"{'case':<26}{'sim s':>8}{'wall s':>9}{'µs/step':>10}{'× real time':>13}")
+    if output is SimFormat.json:
+        rows = [
+            {
+                "particles": r.particles, "sim_s": round(r.sim_seconds, 4), "steps": r.steps,
+                "wall_s": round(r.wall_seconds, 4), "cpu_s": round(r.cpu_seconds, 4),
+                "physics_cpu_s": round(r.physics_cpu_seconds, 4), "step_us": round(r.step_us, 2),
+                "physics_step_us": round(r.physics_step_us, 2), "real_time": round(r.cpu_real_time_factor, 2),
+                "physics_real_time": round(r.physics_real_time_factor, 2), "ratio": round(r.ratio, 4),
+            }
+            for r in results
+        ]
+        stdout.print_json(json.dumps(rows))
+        return
+    stdout.print(
+        f"{'case':<20}{'sim s':>7}{'µs/step':>9}{'× real time':>13}"
+        f"{'physics µs/step':>17}{'physics × real time':>21}{'stack/physics':>15}"
+    )
     for r in results:
         case = "with particles" if r.particles else "without particles"
-        stdout.print(f"{case:<26}{r.sim_seconds:8.2f}{r.wall_seconds:9.2f}{r.step_us:10.1f}{r.real_time_factor:13.1f}")
+        stdout.print(
+            f"{case:<20}{r.sim_seconds:7.2f}{r.step_us:9.1f}{r.cpu_real_time_factor:13.1f}"
+            f"{r.physics_step_us:17.1f}{r.physics_real_time_factor:21.1f}{r.ratio:15.3f}"
+        )
+    stdout.print("CPU time of this process; physics: the same world replaying the stack's commands, mj_step alone.")

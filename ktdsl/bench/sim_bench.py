@@ -1,13 +1,16 @@
-"""The simulation's real-time factor: arm, scene and particles, impedance control and perception together."""
+"""The simulation's real-time factor: the whole stack (arm, scene, particles, control, perception) and physics alone."""
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
+from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Atom, Primitive
 from ktdsl.grammar.params import Params
 from ktdsl.robot.manager.robot_manager import SimRobotManager
@@ -21,22 +24,57 @@ SWING = 0.15
 
 @dataclass(frozen=True)
 class SimBenchResult:
+    """One timed case. CPU times are this process's own (one thread), so other processes' load cancels."""
+
     particles: bool
     sim_seconds: float
-    wall_seconds: float
     steps: int
+    wall_seconds: float
+    """Wall s of the whole stack: perception, the primitive player, the control law and ``mj_step``."""
+    cpu_seconds: float
+    """CPU s of the whole stack."""
+    physics_cpu_seconds: float
+    """CPU s of the same world stepped with the same recorded actuator commands, ``mj_step`` alone."""
 
     @property
     def real_time_factor(self) -> float:
+        """Sim s per wall s of the whole stack."""
         return self.sim_seconds / self.wall_seconds
 
     @property
     def step_us(self) -> float:
-        return 1e6 * self.wall_seconds / self.steps
+        """CPU µs per physics step of the whole stack."""
+        return 1e6 * self.cpu_seconds / self.steps
+
+    @property
+    def physics_step_us(self) -> float:
+        """CPU µs per physics step of ``mj_step`` alone."""
+        return 1e6 * self.physics_cpu_seconds / self.steps
+
+    @property
+    def cpu_real_time_factor(self) -> float:
+        """Sim s per CPU s of the whole stack: its real-time factor on one free core."""
+        return self.sim_seconds / self.cpu_seconds
+
+    @property
+    def physics_real_time_factor(self) -> float:
+        """Sim s per CPU s of the physics alone."""
+        return self.sim_seconds / self.physics_cpu_seconds
+
+    @property
+    def ratio(self) -> float:
+        """Whole stack / physics alone, in real-time factors: 1 would mean the Python around the physics is free."""
+        return self.physics_cpu_seconds / self.cpu_seconds
 
 
 def bench_sim(scene: str | Path, seconds: float = 5.0, particles: bool = True, seed: int = 0) -> SimBenchResult:
-    """Time ``seconds`` of simulation of the whole robot stack moving the TCP back and forth (one thread)."""
+    """Time ``seconds`` of simulation of the whole robot stack moving the TCP back and forth (one thread).
+
+    Then a fresh copy of the world replays the actuator commands the stack applied at each step with
+    ``mj_step`` alone: the physics the stack paid for, without the Python around it. MuJoCo is
+    deterministic, so the replay must end in exactly the state the stack did; if not, the two timings
+    would not be of the same motion and an error says so.
+    """
     world = build_world(scene, seed=seed, particles=particles)
     params = Params()
     robot = SimRobotManager(world, params)
@@ -46,7 +84,8 @@ def bench_sim(scene: str | Path, seconds: float = 5.0, particles: bool = True, s
     ends[0][1] += SWING / 2
     ends[1][1] -= SWING / 2
     leg = 0
-    start = time.perf_counter()
+    commands = np.empty((math.ceil(seconds / robot.dt) + 1, world.model.nu))
+    start, cpu_start = time.perf_counter(), time.process_time()
     sim_start = robot.now()
     steps = 0
     # Completion is checked at the supervisor's rate, as in a run, not every physics step.
@@ -57,10 +96,23 @@ def bench_sim(scene: str | Path, seconds: float = 5.0, particles: bool = True, s
             goal = tuple(float(v) for v in ends[leg % 2])
             robot.dispatch(f"leg{leg}", Primitive(head=Atom(name=f"leg{leg}"), motion="linear", goal=goal))
         robot.step()
+        # mj_step leaves ctrl as the stack set it, so this is what the step applied.
+        commands[steps] = world.data.ctrl
         steps += 1
-    wall = time.perf_counter() - start
-    return SimBenchResult(particles, float(robot.now() - sim_start), wall, steps)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
+    physics = _replay(scene, seed, particles, commands[:steps], world.data)
+    return SimBenchResult(particles, float(robot.now() - sim_start), steps, wall, cpu, physics)
 
 
-def mean_step_cost(results: list[SimBenchResult]) -> float:
-    return float(np.mean([r.step_us for r in results]))
+def _replay(scene: str | Path, seed: int, particles: bool, commands: np.ndarray, reached: mujoco.MjData) -> float:
+    """CPU s to step a fresh world through ``commands`` (one row of ``ctrl`` per step), checked against ``reached``."""
+    world = build_world(scene, seed=seed, particles=particles)
+    model, data = world.model, world.data
+    start = time.process_time()
+    for ctrl in commands:
+        data.ctrl[:] = ctrl
+        mujoco.mj_step(model, data)
+    physics = time.process_time() - start
+    if not (np.array_equal(data.qpos, reached.qpos) and np.array_equal(data.qvel, reached.qvel)):
+        raise RobotError(f"{scene}: replaying the recorded commands did not reproduce the run; timings not comparable")
+    return physics
