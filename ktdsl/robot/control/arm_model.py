@@ -131,9 +131,11 @@ class ArmModel:
         return ArmState(pin.SE3(pose), jac @ dq, jac, dj_dq, mass, mass_inv, nle)
 
 
-_UPPER = np.triu(np.ones((7, 7), dtype=bool))
+_STRICT_LOWER = ~np.triu(np.ones((7, 7), dtype=bool))
 
 
 def _symmetric(upper: np.ndarray) -> np.ndarray:
     """The full matrix from Pinocchio's upper triangle (the strict lower part is left unset)."""
-    return np.where(_UPPER, upper, upper.T)
+    full = upper.copy()
+    np.copyto(full, upper.T, where=_STRICT_LOWER)
+    return full

@@ -7,9 +7,14 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
+from numpy.linalg import _umath_linalg
 
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
 from ktdsl.robot.sim.arm import HOME_Q, TORQUE_LIMITS
+
+_eigh = _umath_linalg.eigh_lo
+"""The LAPACK kernel (``syevd``, lower triangle) that ``np.linalg.eigh`` calls, without its ~4 µs of argument
+checks: the same numbers, and the damping design runs at every physics step on a checked 6×6 matrix."""
 
 
 class CartesianReference(NamedTuple):
@@ -76,11 +81,7 @@ class CartesianImpedance:
         self._two_zeta = 2.0 * g.damping_ratio
         self._two_zeta_posture = 2.0 * g.nullspace_damping_ratio
         self._torque_low = -TORQUE_LIMITS
-
-    def error(self, state: ArmState, reference: CartesianReference) -> np.ndarray:
-        """Pose error [p_d − p, log3(R_d·Rᵀ)], shape (6,), base-aligned axes."""
-        pose, target = state.pose, reference.pose
-        return np.concatenate([target.translation - pose.translation, pin.log3(target.rotation @ pose.rotation.T)])
+        self._error = np.empty(6)
 
     def torque(self, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
         """Joint torques, N·m, shape (7,), at ``q``, ``dq`` (shape (7,)) to track ``reference``."""
@@ -88,26 +89,32 @@ class CartesianImpedance:
 
     def torque_at(self, state: ArmState, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
         """As :meth:`torque`, from an :class:`ArmState` already computed at (q, dq)."""
-        # This runs at every physics step: the constants of the gains are made once, in __init__.
+        # This runs at every physics step, where each NumPy call costs more than its arithmetic: the
+        # constants are made once in __init__, and the error is inlined.
         k_posture = self.gains.nullspace_stiffness
         jac = state.jacobian
         jac_t = jac.T
         jm_inv = jac @ state.mass_inv
         sqrt_k_column = self._sqrt_k_column
-        omega2, modes = np.linalg.eigh(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k)
-        omega2 = np.maximum(omega2, self._min_omega2)
+        omega2, modes = _eigh(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k, signature="d->dd")
+        omega2 = np.maximum(omega2, self._min_omega2, out=omega2)
         k_modes = sqrt_k_column * modes
         k_modes_t = k_modes.T
         lam = (k_modes / omega2) @ k_modes_t
-        damping = (k_modes * (self._two_zeta / np.sqrt(omega2))) @ k_modes_t
+        damping = (k_modes * (self._two_zeta / np.sqrt(omega2, out=omega2))) @ k_modes_t
 
-        wrench = (
-            lam @ (reference.accel - state.dj_dq)
-            + self.stiffness * self.error(state, reference)
-            + damping @ (reference.twist - state.twist)
-        )
+        # The pose error [p_d − p, log3(R_d·Rᵀ)], base-aligned axes.
+        pose, target = state.pose, reference.pose
+        error = self._error
+        error[:3] = target.translation - pose.translation
+        error[3:] = pin.log3(target.rotation @ pose.rotation.T)
+        wrench = lam @ (reference.accel - state.dj_dq)
+        wrench += self.stiffness * error
+        wrench += damping @ (reference.twist - state.twist)
         d_posture = self._two_zeta_posture * np.sqrt(k_posture * state.mass.diagonal())
         tau_posture = k_posture * (self.posture - q) - d_posture * dq
         projector_t = self._eye7 - jac_t @ (lam @ jm_inv)
-        tau = jac_t @ wrench + state.nle + projector_t @ tau_posture
+        tau = jac_t @ wrench
+        tau += state.nle
+        tau += projector_t @ tau_posture
         return np.minimum(np.maximum(tau, self._torque_low, out=tau), TORQUE_LIMITS, out=tau)

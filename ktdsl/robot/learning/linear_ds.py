@@ -67,6 +67,8 @@ class LinearDS:
         self.damping = 2.0 * np.sqrt(self.stiffness)
         self.settle_time = float(settle_time)
         self.max_angular_speed = float(max_angular_speed)
+        self._goal_rotation: tuple[bytes, np.ndarray] = (b"", np.eye(3))
+        """The last goal orientation's quaternion bytes and matrix: a goal stays put for many steps."""
 
     def start(self, pose: ArrayLike, twist: ArrayLike | None = None) -> LinearDSState:
         """Begin at ``pose`` (7,) with velocity ``twist`` (6,) (default at rest)."""
@@ -100,7 +102,7 @@ class LinearDS:
 
         # rotation_vector and rotate spelled out, so the orientation's matrix is made once per step.
         r = quat_to_matrix(q)
-        turn = pin.log3(quat_to_matrix(goal[3:]) @ r.T)
+        turn = pin.log3(self._rotation_of(goal[3:]) @ r.T)
         angle = norm(turn)
         # The time the position still needs: cruise to the braking radius, then about one T_s.
         remaining = max(distance - self.speed * self.settle_time, 0.0) / self.speed + self.settle_time
@@ -113,3 +115,9 @@ class LinearDS:
         twist = np.concatenate([velocity, omega])
         accel = (twist - state.twist) / dt
         return LinearDSState(np.concatenate([p_next, q_next]), twist, accel)
+
+    def _rotation_of(self, quat: np.ndarray) -> np.ndarray:
+        key = quat.tobytes()
+        if self._goal_rotation[0] != key:
+            self._goal_rotation = (key, quat_to_matrix(quat))
+        return self._goal_rotation[1]

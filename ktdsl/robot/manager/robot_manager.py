@@ -114,7 +114,7 @@ class SimRobotManager:
 
     def step(self) -> None:
         """One physics step: perception (and segmentation) when due, the control law, the gripper, mj_step."""
-        data = self.world.data
+        data, arm = self.world.data, self.arm
         if self.perception.update(self._held):
             self._held = self._grasped()
             self._notice_lifted()
@@ -128,8 +128,8 @@ class SimRobotManager:
             self.control.track(self._to_base(self._levelling.step(self.dt)))
             if self._levelling.done:
                 self._levelling = None
-                self.control.switch(ControlMode.HOLD, self.now(), self.arm.q, self.arm.dq)
-        self.arm.apply(self.control.torque(float(data.time), self.arm.q, self.arm.dq))
+                self.control.switch(ControlMode.HOLD, self.now(), arm.q, arm.dq)
+        arm.apply(self.control.torque(float(data.time), arm.q, arm.dq))
         self._settle_gripper()
         mujoco.mj_step(self.world.model, data)
 

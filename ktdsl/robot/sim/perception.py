@@ -135,17 +135,18 @@ class Perception:
         noise_pos = self._rng.normal(0.0, 1.0, (len(self._bodies), 3)) * self._pos_noise
         noise_rot = self._rng.normal(0.0, 1.0, (len(self._bodies), 3)) * self._rot_noise
         occluded = self._rng.random(len(self._bodies)) < self._dropout
+        xpos, xquat = data.xpos, data.xquat
         for k, (name, body) in enumerate(self._bodies.items()):
             held = name == self._held
             if occlusion and occluded[k] and name in self._poses:
                 self._poses[name] = _replace_flags(self._poses[name], stale=True, held=held)
                 continue
-            pos = data.xpos[body] + noise_pos[k]
-            quat = data.xquat[body].copy()
+            pos = xpos[body] + noise_pos[k]
+            quat = xquat[body].copy()
             if self._rot_noise > 0:
                 delta = np.zeros(4)
                 mujoco.mju_axisAngle2Quat(delta, _unit(noise_rot[k]), float(np.linalg.norm(noise_rot[k])))
-                mujoco.mju_mulQuat(quat, delta, data.xquat[body])
+                mujoco.mju_mulQuat(quat, delta, xquat[body])
             quat_base = np.zeros(4)
             mujoco.mju_mulQuat(quat_base, base_inv, quat)
             self._poses[name] = ObjectPose(
