@@ -57,6 +57,7 @@ def bench_perf(
     rows: list[tuple[str, float, float | None, str]] = [
         ("simulation, no particles (one core)", sims[0].real_time_factor, None, "× real time"),
         ("simulation, with particles (one core)", sims[1].real_time_factor, None, "× real time"),
+        ("simulation with particles: stack / physics alone (CPU)", sims[1].ratio, None, "ratio"),
         (f"supervisor tick, {behaviours} behaviours (vs py_trees Parallel)", supervisor.ktdsl_us,
          supervisor.py_trees_us, "µs / behaviour / tick"),
         (f"parse, {schemas} schemas", schemas / parse_s, None, "schemas / s"),
