@@ -5,7 +5,7 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel
-from ktdsl.robot.control.cartesian_impedance import CartesianImpedance, CartesianReference
+from ktdsl.robot.control.cartesian_impedance import CartesianImpedance, CartesianReference, _eigh
 from ktdsl.robot.sim.arm import HOME_Q, TORQUE_LIMITS, VELOCITY_LIMITS, Arm
 from tests.robot.arm_alone import arm_alone
 
@@ -137,3 +137,15 @@ def test_singular_straight_arm_stays_finite():
     target = CartesianReference.hold(pin.SE3(up.rotation, up.translation + [0, 0, 0.05]))
     tau = control.torque(np.zeros(7), np.zeros(7), target)
     assert np.all(np.isfinite(tau)) and np.all(np.abs(tau) <= TORQUE_LIMITS)
+
+
+def test_the_damping_design_decomposes_as_numpy_eigh_does():
+    # The law calls NumPy's LAPACK kernel directly at every step; a NumPy release that changed it must not
+    # silently change the torques.
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        a = rng.normal(size=(6, 6))
+        symmetric = a @ a.T + 0.1 * np.eye(6)
+        values, vectors = _eigh(symmetric, signature="d->dd")
+        expected = np.linalg.eigh(symmetric)
+        assert np.array_equal(values, expected.eigenvalues) and np.array_equal(vectors, expected.eigenvectors)
