@@ -137,3 +137,4 @@ def test_singular_straight_arm_stays_finite():
     target = CartesianReference.hold(pin.SE3(up.rotation, up.translation + [0, 0, 0.05]))
     tau = control.torque(np.zeros(7), np.zeros(7), target)
     assert np.all(np.isfinite(tau)) and np.all(np.abs(tau) <= TORQUE_LIMITS)
+
