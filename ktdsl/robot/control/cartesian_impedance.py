@@ -11,6 +11,7 @@ import pinocchio as pin
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
 from ktdsl.robot.sim.arm import HOME_Q, TORQUE_LIMITS
 
+
 class CartesianReference(NamedTuple):
     """A TCP set-point in the arm's base frame."""
 
