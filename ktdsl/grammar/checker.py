@@ -26,6 +26,7 @@ from ktdsl.grammar.model import (
     Param,
     Primitive,
     Rule,
+    Robot,
     Scene,
     Schema,
     StateVar,
@@ -156,6 +157,9 @@ class _Checker:
             self.report(extra, f"a program has exactly one task; the first is declared at {_where(tasks[0])}")
         for extra in scenes[1:]:
             self.report(extra, f"a program has one scene; the first is declared at {_where(scenes[0])}")
+        robots = [s for s in root.statements if isinstance(s, Robot)]
+        for extra in robots[1:]:
+            self.report(extra, f"a program runs on one robot; the first is declared at {_where(robots[0])}")
         if not tasks and scenes:
             self.report(
                 scenes[0],
@@ -170,8 +174,8 @@ class _Checker:
             self.check_task(tasks[0])
         for file in self.program.files[1:-1]:
             for statement in file.statements:
-                if isinstance(statement, TaskDecl | Scene | Expect):
-                    word = {TaskDecl: "task", Scene: "scene", Expect: "expectations"}[type(statement)]
+                if isinstance(statement, TaskDecl | Scene | Robot | Expect):
+                    word = {TaskDecl: "task", Scene: "scene", Robot: "robot", Expect: "expectations"}[type(statement)]
                     self.report(
                         statement, f"only the root file declares the {word}; this file is included by another"
                     )

@@ -83,6 +83,8 @@ def format_statement(statement: model.Statement, wrap: bool = False) -> str:
         return f"include {_string(statement.path)}."
     if isinstance(statement, model.Scene):
         return f"scene {_string(statement.path)}."
+    if isinstance(statement, model.Robot):
+        return f"robot {_string(statement.name)}."
     if isinstance(statement, model.Param):
         return f"param {statement.name} = {_param_value(statement.value)}."
     if isinstance(statement, model.TaskDecl):

@@ -17,7 +17,7 @@ from lark.lexer import Lexer, LexerState
 
 KEYWORDS = {
     word: word.upper()
-    for word in ("include", "scene", "param", "task", "schema", "open", "human", "primitive", "on", "expect",
+    for word in ("include", "scene", "robot", "param", "task", "schema", "open", "human", "primitive", "on", "expect",
                  "assign", "true", "false")
 }
 PUNCTUATION = {

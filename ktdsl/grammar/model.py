@@ -141,6 +141,13 @@ class Scene(Node):
     path: str
 
 
+class Robot(Node):
+    """``robot "panda".``: the arm the task runs on (``kt robots`` lists them); ``--robot`` overrides it."""
+
+    kind: Literal["robot"] = "robot"
+    name: str
+
+
 class Param(Node):
     """``param proximity_radius = 0.12.``: overrides a default of :mod:`ktdsl.grammar.params`."""
 
@@ -258,7 +265,7 @@ class Comment(Node):
 
 
 Statement = Annotated[
-    Include | Scene | Param | TaskDecl | Schema | OpenTask | HumanTask | Primitive | Rule | Expect,
+    Include | Scene | Robot | Param | TaskDecl | Schema | OpenTask | HumanTask | Primitive | Rule | Expect,
     Field(discriminator="kind"),
 ]
 

@@ -31,6 +31,7 @@ from ktdsl.grammar.model import (
     Param,
     Primitive,
     Rule,
+    Robot,
     Scene,
     Schema,
     Span,
@@ -152,6 +153,9 @@ class _ToModel(Transformer):
 
     def scene(self, items):
         return Scene(path=_unquote(items[1]), span=self._statement_span(items[0], items[-1]))
+
+    def robot(self, items):
+        return Robot(name=_unquote(items[1]), span=self._statement_span(items[0], items[-1]))
 
     def number(self, items):
         return _number(items[0])

@@ -32,6 +32,8 @@ class Program:
     """The root behaviour (``task ...``) of the root file, if it declares one."""
     scene: Path | None
     """The root file's scene, resolved relative to the root file."""
+    robot: str | None
+    """The root file's ``robot "NAME".``, if it names one."""
     params: Params
     """Defaults overridden by every valid ``param``, later files winning (invalid ones are left to the checker)."""
     schemas: tuple[model.Schema, ...]
@@ -67,11 +69,13 @@ def load_program(path: str | Path) -> Program:
     statements = [statement for file in files for statement in file.statements]
     task = next((s.root for s in root.statements if isinstance(s, model.TaskDecl)), None)
     scene = next((s for s in root.statements if isinstance(s, model.Scene)), None)
+    robot = next((s.name for s in root.statements if isinstance(s, model.Robot)), None)
     return Program(
         root=root,
         files=tuple(files),
         task=task,
         scene=resolve(root.path, scene.path) if scene else None,
+        robot=robot,
         params=_params(s for s in statements if isinstance(s, model.Param)),
         schemas=tuple(s for s in statements if isinstance(s, model.Schema)),
         open_tasks=tuple(s for s in statements if isinstance(s, model.OpenTask)),

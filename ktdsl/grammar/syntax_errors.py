@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 from lark.exceptions import UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 
-KEYWORDS = ("include", "scene", "param", "task", "schema", "open", "human", "primitive", "on", "expect")
+KEYWORDS = ("include", "scene", "robot", "param", "task", "schema", "open", "human", "primitive", "on", "expect")
 STATEMENT_START = {word.upper() for word in KEYWORDS}
 
 # Readable names of terminals, in the order they are listed in "expected ..." messages.

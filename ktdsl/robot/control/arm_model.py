@@ -1,16 +1,16 @@
-"""The controller's model of the arm: Pinocchio kinematics and dynamics built from the arm's own MJCF.
+"""The controller's model of the arm: Pinocchio kinematics and dynamics built from the profile's own MJCF.
 
 The fingers are locked (``pin.buildReducedModel``) so the model has exactly the 7 arm joints. That is
 exact for what the controller needs: the TCP sits on the gripper body, so FK and Jacobians do not depend
 on the fingers; the fingers move symmetrically with equal masses, so their joint centre of mass, and
 with it the gravity torque on every arm joint, does not depend on the opening either. Only the mass
 matrix changes with the opening (the fingers' 2·m·r² about the wrist axes), by under 1e-3 kg·m² against
-joint inertias of 0.05-3 kg·m²; locking at mid-range of r² halves that error.
+joint inertias of 0.05-3 kg·m²; locking at mid-range of r² halves that error. (All of this holds for
+every profile's gripper: the fingers are slides on the hand body, moved symmetrically.)
 """
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import NamedTuple
 
 import mujoco
@@ -18,11 +18,16 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.sim.arm import ARM_XML, FINGERS, JOINTS, TCP_SITE, Arm
+from ktdsl.robot.arms.lwr import LWR
+from ktdsl.robot.arms.profile import RobotProfile
+from ktdsl.robot.sim.arm import Arm
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-FINGER_LOCK = 0.055 / np.sqrt(2.0)
-"""Finger opening (m) the model is locked at: it halves the worst mass-matrix error over the stroke."""
+
+
+def finger_lock(profile: RobotProfile) -> float:
+    """Finger opening (m) the model is locked at: it halves the worst mass-matrix error over the stroke."""
+    return profile.gripper.max_width / 2 / np.sqrt(2.0)
 
 
 class ArmState(NamedTuple):
@@ -49,31 +54,34 @@ class ArmModel:
 
     Parameters
     ----------
-    base_pose : pose of ``lwr_base`` in the world; only its rotation matters here (gravity direction),
+    base_pose : pose of the arm's base body in the world; only its rotation matters here (gravity direction),
         and it maps world poses to the base frame with :meth:`to_base`.
     gravity_world : gravity vector in the world, m/s², shape (3,).
+    profile : the arm; its MJCF is what Pinocchio reads.
     """
 
     def __init__(
         self,
         base_pose: pin.SE3 | None = None,
         gravity_world: tuple[float, float, float] | np.ndarray = (0.0, 0.0, -9.81),
-        path: Path = ARM_XML,
+        profile: RobotProfile = LWR,
     ):
+        path = profile.mjcf_path()
+        self.profile = profile
         full = pin.buildModelFromMJCF(str(path))
-        missing = [n for n in (*JOINTS, *FINGERS) if not full.existJointName(n)]
+        missing = [n for n in (*profile.joints, *profile.fingers) if not full.existJointName(n)]
         if missing:
             raise RobotError(f"Joints {missing} do not exist in {path}. Available joints: {list(full.names)[1:]}")
-        locked = [full.getJointId(n) for n in FINGERS]
+        locked = [full.getJointId(n) for n in profile.fingers]
         reference = pin.neutral(full)
         for joint in locked:
-            reference[full.idx_qs[joint]] = FINGER_LOCK
+            reference[full.idx_qs[joint]] = finger_lock(profile)
         self.model = pin.buildReducedModel(full, locked, reference)
-        if not self.model.existFrame(TCP_SITE):
+        if not self.model.existFrame(profile.tcp_site):
             names = [f.name for f in self.model.frames]
-            raise RobotError(f"Frame '{TCP_SITE}' does not exist in {path}. Available frames: {names}")
+            raise RobotError(f"Frame '{profile.tcp_site}' does not exist in {path}. Available frames: {names}")
         self.data = self.model.createData()
-        self.tcp_frame = self.model.getFrameId(TCP_SITE)
+        self.tcp_frame = self.model.getFrameId(profile.tcp_site)
         self.base_pose = pin.SE3.Identity() if base_pose is None else base_pose
         g_base = self.base_pose.rotation.T @ np.asarray(gravity_world, dtype=float)
         self.model.gravity = pin.Motion(np.concatenate([g_base, np.zeros(3)]))
@@ -85,7 +93,7 @@ class ArmModel:
     def for_arm(cls, arm: Arm) -> ArmModel:
         """The model of an arm in a compiled scene: its base pose and the scene's gravity."""
         mujoco.mj_kinematics(arm.model, arm.data)
-        return cls(base_pose=arm.base_pose(), gravity_world=arm.model.opt.gravity.copy())
+        return cls(base_pose=arm.base_pose(), gravity_world=arm.model.opt.gravity.copy(), profile=arm.profile)
 
     def to_base(self, pose_world: pin.SE3) -> pin.SE3:
         """A world pose in the base frame."""

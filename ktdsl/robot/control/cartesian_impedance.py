@@ -9,7 +9,6 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
-from ktdsl.robot.sim.arm import HOME_Q, TORQUE_LIMITS
 
 
 class CartesianReference(NamedTuple):
@@ -60,22 +59,26 @@ class CartesianImpedance:
 
     Parameters
     ----------
-    posture : q₀, rad, shape (7,); default ``HOME_Q``.
+    gains : default the profile's stiffness with the damping and posture terms of :class:`ImpedanceGains`.
+    posture : q₀, rad, shape (7,); default the profile's ``home_q``.
     """
 
     def __init__(self, model: ArmModel, gains: ImpedanceGains | None = None, posture: np.ndarray | None = None):
         self.model = model
-        self.gains = ImpedanceGains() if gains is None else gains
+        profile = model.profile
+        default = ImpedanceGains(profile.translational_stiffness, profile.rotational_stiffness)
+        self.gains = default if gains is None else gains
         g = self.gains
         self.stiffness = np.array([g.translational] * 3 + [g.rotational] * 3)
-        self.posture = HOME_Q.copy() if posture is None else np.array(posture, dtype=float)
+        self.posture = model.profile.home_q.copy() if posture is None else np.array(posture, dtype=float)
         self._sqrt_k = np.sqrt(self.stiffness)
         self._sqrt_k_column = self._sqrt_k[:, None]
         self._eye7 = np.eye(model.model.nv)
         self._min_omega2 = g.min_mode_frequency**2
         self._two_zeta = 2.0 * g.damping_ratio
         self._two_zeta_posture = 2.0 * g.nullspace_damping_ratio
-        self._torque_low = -TORQUE_LIMITS
+        self._torque_high = model.profile.torque_limits
+        self._torque_low = -self._torque_high
 
     def error(self, state: ArmState, reference: CartesianReference) -> np.ndarray:
         """Pose error [p_d − p, log3(R_d·Rᵀ)], shape (6,), base-aligned axes."""
@@ -110,4 +113,4 @@ class CartesianImpedance:
         tau_posture = k_posture * (self.posture - q) - d_posture * dq
         projector_t = self._eye7 - jac_t @ (lam @ jm_inv)
         tau = jac_t @ wrench + state.nle + projector_t @ tau_posture
-        return np.minimum(np.maximum(tau, self._torque_low, out=tau), TORQUE_LIMITS, out=tau)
+        return np.minimum(np.maximum(tau, self._torque_low, out=tau), self._torque_high, out=tau)

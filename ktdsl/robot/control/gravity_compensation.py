@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 from ktdsl.robot.control.arm_model import ArmModel
-from ktdsl.robot.sim.arm import TORQUE_LIMITS
 
 
 class GravityCompensation:
@@ -24,4 +23,5 @@ class GravityCompensation:
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), for joint angles ``q`` and velocities ``dq`` (shape (7,))."""
         tau = self.model.gravity(q)
-        return np.minimum(np.maximum(tau, -TORQUE_LIMITS, out=tau), TORQUE_LIMITS, out=tau)
+        limits = self.model.profile.torque_limits
+        return np.minimum(np.maximum(tau, -limits, out=tau), limits, out=tau)

@@ -17,8 +17,7 @@ import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.inverse_kinematics import solve_ik
-from ktdsl.robot.sim.arm import FINGERS, HOME_Q, JOINTS, Arm
-from ktdsl.robot.sim.gripper import MAX_WIDTH
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.scene import MOUNT_SITE
 from ktdsl.robot.sim.world import World
 
@@ -28,13 +27,6 @@ ROTATION_TOL = 0.02
 """rad: and its orientation this close to the grasp orientation."""
 PENETRATION_TOL = 1e-3
 """m: deeper arm contacts with the table or other objects at the grasp configuration count as collisions."""
-_RESTARTS = (
-    HOME_Q,
-    np.array([0.0, 0.9, 0.0, 1.6, 0.0, -0.8, 0.0]),
-    np.array([0.0, 0.3, 0.0, 0.9, 0.0, 1.2, 0.0]),
-    np.array([0.6, 0.6, -0.6, 1.4, 0.6, 1.0, 0.0]),
-    np.array([-0.6, 0.6, 0.6, 1.4, -0.6, 1.0, 0.0]),
-)
 
 
 class ReachResult(NamedTuple):
@@ -82,12 +74,12 @@ def reach(world: World, name: str, model: ArmModel | None = None) -> ReachResult
 
     Returns the first clear solution, or the closest attempt when there is none.
     """
-    arm = Arm(world.model, world.data)
+    arm = Arm(world.model, world.data, world.robot)
     model = ArmModel.for_arm(arm) if model is None else model
     attempts: list[tuple[float, ReachResult]] = []
     for pose in grasp_poses(world, name):
         target = model.to_base(pose)
-        for start in _RESTARTS:
+        for start in (world.robot.home_q, *world.robot.restarts):
             # The whole joint range is allowed: a grasp at a limit is still a grasp.
             q, pos_err, rot_err, converged = solve_ik(
                 model, target, start, position_tol=POSITION_TOL, rotation_tol=ROTATION_TOL, limit_margin=0.0
@@ -105,13 +97,14 @@ def arm_collisions(world: World, q: np.ndarray, target: str) -> tuple[str, ...]:
     model = world.model
     scratch = mujoco.MjData(model)
     scratch.qpos[:] = world.data.qpos
-    for joint, angle in zip(JOINTS, q, strict=True):
+    robot = world.robot
+    for joint, angle in zip(robot.joints, q, strict=True):
         scratch.qpos[model.jnt_qposadr[model.joint(joint).id]] = angle
     # The arm reaches for an object with the gripper open.
-    for finger in FINGERS:
-        scratch.qpos[model.jnt_qposadr[model.joint(finger).id]] = MAX_WIDTH / 2
+    for finger in robot.fingers:
+        scratch.qpos[model.jnt_qposadr[model.joint(finger).id]] = robot.gripper.max_width / 2
     mujoco.mj_forward(model, scratch)
-    arm_root = Arm(model, world.data).base_body_id
+    arm_root = Arm(model, world.data, robot).base_body_id
     arm_bodies = {b for b in range(model.nbody) if _descends(model, b, arm_root)}
     hits: set[str] = set()
     for contact in scratch.contact[: scratch.ncon]:

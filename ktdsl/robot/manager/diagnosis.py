@@ -23,7 +23,6 @@ from ktdsl.grammar.model import And, Condition, Not, Or, StateVar
 from ktdsl.robot.geometry.rotations import rotation_vector
 from ktdsl.robot.judging.judges import KNOCKED_TILT, TABLE_GEOM
 from ktdsl.robot.judging.success import Verdict
-from ktdsl.robot.sim.arm import BASE_BODY
 from ktdsl.robot.sim.gripper import GripperState
 from ktdsl.runtime.ltm import NodeKind
 from ktdsl.runtime.terms import condition_text, state_var_name
@@ -279,7 +278,7 @@ class RunRecorder:
 
     @property
     def _arm_owner(self) -> int:
-        return self.world.model.body(BASE_BODY).id
+        return self.world.model.body(self.world.robot.base_body).id
 
 
 def most_likely_cause(verdict: Verdict, causes: Sequence[Cause]) -> Cause | None:
@@ -323,7 +322,7 @@ def _geom_owners(world: World) -> np.ndarray:
     the table top and the particles (their touches say nothing about who pushed an object)."""
     model = world.model
     particles = {name for names in world.particles.values() for name in names}
-    base = model.body(BASE_BODY).id
+    base = model.body(world.robot.base_body).id
     table = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)
     owners = np.full(model.ngeom, -1, dtype=int)
     for geom in range(model.ngeom):

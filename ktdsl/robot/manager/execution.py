@@ -16,7 +16,7 @@ from ktdsl.robot.judging.success import SuccessJudge, Verdict
 from ktdsl.robot.manager.diagnosis import Cause, RunRecorder, most_likely_cause
 from ktdsl.robot.manager.robot_manager import Announcement
 from ktdsl.robot.manager.session import Session
-from ktdsl.robot.manager.teaching import learned_region, learned_target, write_back
+from ktdsl.robot.manager.teaching import chosen_robot, learned_region, learned_target, write_back
 from ktdsl.robot.people.coworker import SimulatedCoworker, with_coworker_hand
 from ktdsl.robot.people.demo_script import load_script, parse_script
 from ktdsl.robot.people.speech_input import SpeechProblem, SpeechSchedule
@@ -167,6 +167,7 @@ def run_task(
     stop_when: Callable[[], bool] | None = None,
     force: bool = False,
     on_note: Callable[[str], None] | None = None,
+    robot: str | None = None,
 ) -> RunReport:
     """Run the task at ``path`` on a world placed by ``seed``; speech from ``speech``; judge the result.
 
@@ -181,6 +182,7 @@ def run_task(
     the subtasks it taught, nothing knocked over or dropped): a failed one stops the run and raises
     :class:`TeachingRefused`, with nothing written, unless ``force``.
     ``on_note``: told of housekeeping (a stale temporary file of the task file, removed).
+    ``robot``: the profile to run on (``kt robots``), overriding the file's ``robot "NAME".``.
     """
     path = Path(path)
     program = load_valid_program(path).with_params(params or {})
@@ -188,14 +190,15 @@ def run_task(
         raise KtError(f"{path}: has no `task` to run")
     if program.scene is None:
         raise KtError(f"{path}: a `scene` is needed to run in simulation")
+    profile = chosen_robot(program, robot)
     person = load_script(scenario) if scenario is not None else None
     lesson = load_script(demo) if demo is not None else None
     learned_into = learned_target(program, path, library)
     welds = dict(person.welds) if person is not None else {}
     if person is not None or lesson is not None:
-        world = build_world(program.scene, seed=seed, welds=welds, edit=with_coworker_hand)
+        world = build_world(program.scene, seed=seed, welds=welds, edit=with_coworker_hand, robot=profile)
     else:
-        world = build_world(program.scene, seed=seed, welds=welds)
+        world = build_world(program.scene, seed=seed, welds=welds, robot=profile)
     ltm = LTM.from_statements(
         program.statements(), program.params, program.task, learned=learned_statements_of(program, learned_into)
     )

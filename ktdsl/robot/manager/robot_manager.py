@@ -26,7 +26,7 @@ from ktdsl.robot.learning.primitive_player import PrimitivePlayer
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
 from ktdsl.robot.manager.levelling import BeforeHold, Levelling, before_hold
-from ktdsl.robot.sim.arm import FINGERS, Arm
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.gripper import Gripper, GripperState
 from ktdsl.robot.sim.perception import ObjectPose, Perception, grasped_object
 from ktdsl.robot.sim.world import World
@@ -75,7 +75,7 @@ class SimRobotManager:
         self.world = world
         self.params = params
         self.dt = float(world.model.opt.timestep)
-        self.arm = Arm(world.model, world.data)
+        self.arm = Arm(world.model, world.data, world.robot)
         self.arm_model = ArmModel.for_arm(self.arm)
         self.control = ModeSwitch(self.arm_model)
         self.gripper = Gripper(self.arm)
@@ -250,7 +250,7 @@ class SimRobotManager:
     def _grasped(self) -> str | None:
         if self.gripper.command != "close":
             return None
-        return grasped_object(self.world, *FINGERS)
+        return grasped_object(self.world, *self.world.robot.fingers)
 
     def _notice_lifted(self) -> None:
         """Mark objects lifted off their resting place by someone else, and report it as a percept."""

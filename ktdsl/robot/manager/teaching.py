@@ -12,13 +12,15 @@ from pathlib import Path
 import numpy as np
 
 from ktdsl.atomic_file import atomic_write
-from ktdsl.errors import KtError, RobotError
+from ktdsl.errors import KtError, LocatedError, RobotError, SourceLocation
 from ktdsl.file_lock import exclusive_writer
 from ktdsl.grammar.checker import load_valid_program
-from ktdsl.grammar.model import Expect, Primitive, Schema, Statement
+from ktdsl.grammar.model import Expect, Primitive, Robot, Schema, Statement
 from ktdsl.grammar.parser import parse_text
 from ktdsl.grammar.program import Program
 from ktdsl.grammar.writeback import BEGIN_MARKER, END_MARKER, splice_learned
+from ktdsl.robot.arms.catalogue import UnknownRobot, robot_profile
+from ktdsl.robot.arms.profile import RobotProfile
 from ktdsl.robot.judging.recorded import judge_recording
 from ktdsl.robot.judging.success import SuccessJudge, Verdict
 from ktdsl.robot.learning.proximity import ProximitySpheres
@@ -161,6 +163,21 @@ def write_back(source: Path, target: Path, learned: Sequence[Statement]) -> str:
     )
 
 
+def chosen_robot(program: Program, robot: str | None) -> RobotProfile:
+    """The arm to use: ``robot`` (the command line's ``--robot``), else the file's ``robot "NAME".``, else ``lwr``.
+
+    An unknown name in the file is an error at its line.
+    """
+    if robot is not None or program.robot is None:
+        return robot_profile(robot)
+    try:
+        return robot_profile(program.robot)
+    except UnknownRobot as error:
+        declared = next(s for s in program.root.statements if isinstance(s, Robot))
+        span = declared.span
+        raise LocatedError(str(error), SourceLocation(span.path, span.line, span.column)) from None
+
+
 def teach_task(
     path: str | Path,
     *,
@@ -177,6 +194,7 @@ def teach_task(
     params: Mapping[str, float] | None = None,
     force: bool = False,
     on_note: Callable[[str], None] | None = None,
+    robot: str | None = None,
 ) -> TeachReport:
     """Teach ``path`` from a demonstration script (simulated teacher) or a recording; write back the result.
 
@@ -193,6 +211,7 @@ def teach_task(
     ``on_note``: told of housekeeping, such as a temporary file a killed earlier teaching left behind
     and that was removed. The file (and the recording) is locked for the whole teaching: a second
     teaching of it meanwhile is refused with a :class:`KtError`.
+    ``robot``: the profile to teach on (``kt robots``), overriding the file's ``robot "NAME".``.
     """
     path = Path(path)
     if sum(x is not None for x in (demo, replay, by_hand)) != 1:
@@ -207,6 +226,7 @@ def teach_task(
     program = load_valid_program(path).with_params(params or {})
     if program.task is None:
         raise KtError(f"{path}: has no `task` to teach")
+    profile = chosen_robot(program, robot)
     learned_into = learned_target(program, path, library)
     if library is not None and out is not None:
         raise KtError("give --out or --library, not both: --library writes into the included file itself")
@@ -220,12 +240,12 @@ def teach_task(
         ltm = LTM.from_statements(structure_only(program, learned_into, reuse), program.params, program.task)
         expectations = [s for s in program.root.statements if isinstance(s, Expect)]
         if demo is not None:
-            shown = _teach_in_simulation(program, ltm, demo, seed, on_progress, record, expectations, on_step)
+            shown = _teach_in_simulation(program, ltm, demo, seed, on_progress, record, expectations, on_step, profile)
         elif replay is not None:
-            shown = _teach_from_recording(program, ltm, replay, on_progress, expectations)
+            shown = _teach_from_recording(program, ltm, replay, on_progress, expectations, profile)
         else:
             assert by_hand is not None
-            shown = _teach_by_hand(program, ltm, seed, by_hand, on_progress, expectations, on_step)
+            shown = _teach_by_hand(program, ltm, seed, by_hand, on_progress, expectations, on_step, profile)
         supervisor, observer = shown.supervisor, shown.observer
         learned = ltm.learned_statements()
         if not learned:
@@ -295,11 +315,11 @@ def judge_left_world(session: Session, judge: SuccessJudge, subjects: Collection
     return judge.verdicts(held=session.robot.held, subjects=subjects)
 
 
-def _teach_in_simulation(program, ltm, demo, seed, on_progress, record, expectations, probe) -> _Shown:
+def _teach_in_simulation(program, ltm, demo, seed, on_progress, record, expectations, probe, profile) -> _Shown:
     if program.scene is None:
         raise KtError(f"{program.root.path}: a `scene` is needed to teach in simulation")
     script = load_script(demo)
-    world = build_world(program.scene, seed=seed, edit=with_coworker_hand)
+    world = build_world(program.scene, seed=seed, edit=with_coworker_hand, robot=profile)
     session = Session.create(program, world, ltm, Mode.TEACH, speed=1.0)
     # The demonstration may have the person's other hand help (uncap the bottle) before teaching starts.
     helper = SimulatedCoworker(world.model, world.data, parse_script(""), seed=seed)
@@ -332,11 +352,11 @@ def _teach_in_simulation(program, ltm, demo, seed, on_progress, record, expectat
                   verdicts, (), session.robot.segmentation_notes)
 
 
-def _teach_by_hand(program, ltm, seed, hand: ByHand, on_progress, expectations, probe) -> _Shown:
+def _teach_by_hand(program, ltm, seed, hand: ByHand, on_progress, expectations, probe, profile) -> _Shown:
     """A person guides the gravity-compensated arm live; the session ends when they say ``done``."""
     if program.scene is None:
         raise KtError(f"{program.root.path}: a `scene` is needed to teach in simulation")
-    world = build_world(program.scene, seed=seed, edit=with_coworker_hand)
+    world = build_world(program.scene, seed=seed, edit=with_coworker_hand, robot=profile)
     session = Session.create(program, world, ltm, Mode.TEACH, speed=1.0)
     printed = _Progress(session.supervisor, on_progress)
     judge = SuccessJudge(world, expectations)
@@ -365,7 +385,7 @@ def _teach_by_hand(program, ltm, seed, hand: ByHand, on_progress, expectations, 
                   verdicts, (), session.robot.segmentation_notes)
 
 
-def _teach_from_recording(program, ltm, replay, on_progress, expectations) -> _Shown:
+def _teach_from_recording(program, ltm, replay, on_progress, expectations, profile) -> _Shown:
     recording = load_recording(replay)
     world = None
     if program.scene is None:
@@ -373,9 +393,9 @@ def _teach_from_recording(program, ltm, replay, on_progress, expectations) -> _S
     else:
         # Segment and frame the recording as the live robot would in this scene: per-object spheres,
         # round objects in their reach frames.
-        world = build_world(program.scene, particles=False)
+        world = build_world(program.scene, particles=False, robot=profile)
         spheres = ProximitySpheres(program.params.proximity_radius, world.proximity_radii())
-        base = Arm(world.model, world.data).base_pose().translation
+        base = Arm(world.model, world.data, profile).base_pose().translation
         port = ReplayPort(
             recording, program.params, spheres=spheres, reach_frames=world.reach_frame_objects(), base=base
         )

@@ -1,32 +1,16 @@
-"""The LWR IV+ arm on the MuJoCo side: its MJCF, attaching it to a scene, and a handle on its state."""
+"""An arm on the MuJoCo side: attaching a profile's MJCF to a scene, and a handle on the arm's state."""
 
 from __future__ import annotations
 
 import warnings
-from pathlib import Path
 
 import mujoco
 import numpy as np
 import pinocchio as pin
 
 from ktdsl.errors import RobotError
-
-ARM_XML: Path = Path(__file__).parent / "assets" / "lwr4.xml"
-"""The arm + gripper MJCF; the Pinocchio controller model is built from this same file."""
-
-JOINTS: tuple[str, ...] = ("a1", "a2", "a3", "a4", "a5", "a6", "a7")
-"""Arm joint names, which are also the names of their torque actuators."""
-FINGERS: tuple[str, str] = ("finger_l", "finger_r")
-GRIPPER_ACTUATOR = "gripper"
-TCP_SITE = "tcp"
-BASE_BODY = "lwr_base"
-
-TORQUE_LIMITS = np.array([176.0, 176.0, 100.0, 100.0, 100.0, 38.0, 38.0])
-"""LWR IV+ joint torque limits, N·m, shape (7,); equal to the motors' ctrlrange."""
-VELOCITY_LIMITS = np.deg2rad([110.0, 110.0, 128.0, 128.0, 204.0, 184.0, 184.0])
-"""LWR IV+ joint speed limits, rad/s, shape (7,). MJCF has no field for them."""
-HOME_Q = np.array([0.0, 0.5, 0.0, 1.2, 0.0, np.pi - 1.7, 0.0])
-"""A ready posture, rad, shape (7,): elbow up, gripper pointing straight down ~0.58 m in front of the base."""
+from ktdsl.robot.arms.lwr import LWR
+from ktdsl.robot.arms.profile import RobotProfile
 
 REQUIRED_CONE = mujoco.mjtCone.mjCONE_ELLIPTIC
 REQUIRED_IMPRATIO = 10.0
@@ -36,13 +20,13 @@ REQUIRED_IMPRATIO = 10.0
 warnings.filterwarnings("ignore", message="Attaching a spec with an empty prefix", category=UserWarning)
 
 
-def load_arm_spec() -> mujoco.MjSpec:
-    """A fresh, editable spec of the arm and gripper."""
-    return mujoco.MjSpec.from_file(str(ARM_XML))
+def load_arm_spec(profile: RobotProfile = LWR) -> mujoco.MjSpec:
+    """A fresh, editable spec of the profile's arm and gripper."""
+    return mujoco.MjSpec.from_file(str(profile.mjcf_path()))
 
 
-def attach_arm(scene_spec: mujoco.MjSpec, mount_site: str = "robot_mount") -> None:
-    """Attach the arm to ``scene_spec`` at the site ``mount_site``, with names unprefixed.
+def attach_arm(scene_spec: mujoco.MjSpec, mount_site: str = "robot_mount", profile: RobotProfile = LWR) -> None:
+    """Attach the profile's arm to ``scene_spec`` at the site ``mount_site``, with names unprefixed.
 
     The scene must set ``<option cone="elliptic" impratio="10"/>`` (grasps slip otherwise); the arm's own
     options are replaced by the scene's, so its timestep and integrator rule.
@@ -57,7 +41,7 @@ def attach_arm(scene_spec: mujoco.MjSpec, mount_site: str = "robot_mount") -> No
             'The scene must set <option cone="elliptic" impratio="10"/> for the gripper to hold objects; '
             f"it has cone={mujoco.mjtCone(option.cone).name}, impratio={option.impratio:g}"
         )
-    arm = load_arm_spec()
+    arm = load_arm_spec(profile)
     for field in ("timestep", "integrator", "cone", "impratio"):
         setattr(arm.option, field, getattr(option, field))
     # Copying now (not lazily at compile) lets the C-level warning be caught here instead of landing in
@@ -86,25 +70,26 @@ def _require(model: mujoco.MjModel, kind: mujoco.mjtObj, name: str, count: int, 
 class Arm:
     """Indices of the arm in an ``MjModel``/``MjData`` and typed access to its state.
 
-    Joint quantities are views in ``a1``..``a7`` order; poses are ``pin.SE3``. Poses are read from
+    Joint quantities are views in the profile's joint order; poses are ``pin.SE3``. Poses are read from
     ``data`` as it is, and ``mj_step`` leaves them one step behind ``qpos`` (it integrates after the
     kinematics): call ``mj_kinematics`` first when that 2 ms matters.
     """
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, profile: RobotProfile = LWR):
         self.model = model
         self.data = data
-        self.joint_ids = np.array([self.joint_id(n) for n in JOINTS])
+        self.profile = profile
+        self.joint_ids = np.array([self.joint_id(n) for n in profile.joints])
         self.qpos_adr = model.jnt_qposadr[self.joint_ids]
         self.dof_adr = model.jnt_dofadr[self.joint_ids]
-        self.actuator_ids = np.array([self.actuator_id(n) for n in JOINTS])
-        self.finger_joint_ids = np.array([self.joint_id(n) for n in FINGERS])
+        self.actuator_ids = np.array([self.actuator_id(n) for n in profile.joints])
+        self.finger_joint_ids = np.array([self.joint_id(n) for n in profile.fingers])
         self.finger_qpos_adr = model.jnt_qposadr[self.finger_joint_ids]
         self.finger_dof_adr = model.jnt_dofadr[self.finger_joint_ids]
-        self.gripper_actuator_id = self.actuator_id(GRIPPER_ACTUATOR)
-        self.tcp_site_id = self.site_id(TCP_SITE)
-        self.base_body_id = self.body_id(BASE_BODY)
-        # The 7 joints are consecutive in every model built from lwr4.xml; slices give views, not copies,
+        self.gripper_actuator_id = self.actuator_id(profile.gripper.actuator)
+        self.tcp_site_id = self.site_id(profile.tcp_site)
+        self.base_body_id = self.body_id(profile.base_body)
+        # The 7 joints are consecutive in every profile's model; slices give views, not copies,
         # and keep the 2 ms control loop cheap.
         self._qpos = _as_slice(self.qpos_adr)
         self._dof = _as_slice(self.dof_adr)
@@ -148,7 +133,7 @@ class Arm:
         self.data.ctrl[self._ctrl] = tau
 
     def base_pose(self) -> pin.SE3:
-        """The pose of ``lwr_base`` in the world."""
+        """The pose of the arm's base body in the world."""
         return _se3(self.data.xmat[self.base_body_id], self.data.xpos[self.base_body_id])
 
     def tcp_pose(self) -> pin.SE3:

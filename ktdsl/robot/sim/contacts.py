@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import mujoco
 
-from ktdsl.robot.sim.arm import BASE_BODY
 from ktdsl.robot.sim.world import World
 
 
@@ -20,7 +19,7 @@ def penetrations(world: World, tolerance: float = 1e-3) -> tuple[tuple[str, str,
     for contact in data.contact[: data.ncon]:
         if contact.dist > -tolerance:
             continue
-        roots = sorted(_owner(model, model.geom_bodyid[g]) for g in (contact.geom1, contact.geom2))
+        roots = sorted(_owner(model, model.geom_bodyid[g], world.robot.base_body) for g in (contact.geom1, contact.geom2))
         if roots[0] == roots[1] or particles & set(roots):
             continue
         key = (roots[0], roots[1])
@@ -28,10 +27,10 @@ def penetrations(world: World, tolerance: float = 1e-3) -> tuple[tuple[str, str,
     return tuple((a, b, depth) for (a, b), depth in sorted(found.items()))
 
 
-def _owner(model: mujoco.MjModel, body: int) -> str:
+def _owner(model: mujoco.MjModel, body: int, base_body: str) -> str:
     """The top-level body that ``body`` belongs to, or ``arm`` for the arm (which hangs off the pedestal)."""
     while model.body_parentid[body] > 0:
-        if model.body(body).name == BASE_BODY:
+        if model.body(body).name == base_body:
             return "arm"
         body = model.body_parentid[body]
     return model.body(body).name or "world"

@@ -1,4 +1,4 @@
-"""The WSG50-like parallel gripper: force-limited open and close, its state, and whether it holds something."""
+"""The arm's parallel gripper: force-limited open and close, its state, and whether it holds something."""
 
 from __future__ import annotations
 
@@ -7,10 +7,6 @@ from enum import Enum
 from ktdsl.errors import RobotError
 from ktdsl.robot.sim.arm import Arm
 
-MAX_WIDTH = 0.110
-"""Full stroke: the distance between the pads when open, m."""
-MAX_FORCE = 80.0
-"""The WSG50's peak grip force, N."""
 DEFAULT_FORCE = 40.0
 """Grip force for ``close()``, N; 30 N or more holds a 0.3 kg bottle under an elliptic friction cone."""
 # The servo's set-point when closing: beyond the mechanical stop, so kp·error exceeds any force limit
@@ -70,19 +66,22 @@ class Gripper:
         """The servo's current force, N; negative while squeezing."""
         return float(self.arm.data.actuator_force[self._actuator])
 
-    def open(self, width: float = MAX_WIDTH, force: float = DEFAULT_FORCE) -> None:
+    def open(self, width: float | None = None, force: float = DEFAULT_FORCE) -> None:
         """Move the pads to ``width`` m apart (default: fully open), pushing with at most ``force`` N."""
-        if not 0.0 <= width <= MAX_WIDTH:
-            raise RobotError(f"Gripper width must be within [0, {MAX_WIDTH}] m, got {width}")
+        max_width = self.arm.profile.gripper.max_width
+        width = max_width if width is None else width
+        if not 0.0 <= width <= max_width:
+            raise RobotError(f"Gripper width must be within [0, {max_width}] m, got {width}")
         self._command_with("open", width, force)
 
     def close(self, force: float = DEFAULT_FORCE) -> None:
-        """Close until the fingers stop, on an object or shut, squeezing with ``force`` N (up to 80 N)."""
+        """Close until the fingers stop, on an object or shut, squeezing with ``force`` N (up to the hand's maximum)."""
         self._command_with("close", _CLOSE_TARGET, force)
 
     def _command_with(self, command: str, target: float, force: float) -> None:
-        if not 0.0 < force <= MAX_FORCE:
-            raise RobotError(f"Gripper force must be within (0, {MAX_FORCE}] N, got {force}")
+        max_force = self.arm.profile.gripper.max_force
+        if not 0.0 < force <= max_force:
+            raise RobotError(f"Gripper force must be within (0, {max_force:g}] N, got {force}")
         model, data = self.arm.model, self.arm.data
         # forcerange is a model field read at every step; changing it needs no recompilation.
         model.actuator_forcerange[self._actuator] = (-force, force)

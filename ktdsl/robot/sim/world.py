@@ -12,8 +12,9 @@ import numpy as np
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.sim import placement as placing
-from ktdsl.robot.sim.arm import FINGERS, GRIPPER_ACTUATOR, HOME_Q, JOINTS, attach_arm
-from ktdsl.robot.sim.gripper import MAX_WIDTH
+from ktdsl.robot.arms.lwr import LWR
+from ktdsl.robot.arms.profile import RobotProfile
+from ktdsl.robot.sim.arm import attach_arm
 from ktdsl.robot.sim.particles import ParticleSpec, add_particles, particle_specs
 from ktdsl.robot.sim.scene import (
     MOUNT_SITE,
@@ -45,6 +46,8 @@ class World:
     scene_path: Path
     seed: int
     has_arm: bool
+    robot: RobotProfile = LWR
+    """The arm on the pedestal (when ``has_arm``)."""
 
     def proximity_radii(self) -> dict[str, float]:
         """Per-object proximity radii from ``<numeric name="proximity:NAME" data="r"/>``, m."""
@@ -117,8 +120,9 @@ def compose_spec(
     arm: bool = True,
     fills: Mapping[str, ParticleSpec] | None = None,
     welds: Mapping[str, bool] | None = None,
+    robot: RobotProfile = LWR,
 ) -> tuple[mujoco.MjSpec, tuple[str, ...], dict[str, tuple[str, ...]], dict[str, placing.Pose2D], bool]:
-    """The scene spec with objects placed under ``seed``, particles added and the arm attached (if any).
+    """The scene spec with objects placed under ``seed``, particles added and ``robot``'s arm attached (if any).
 
     fills : overrides the scene's ``particles:NAME`` numerics per container (count, radius, mass).
 
@@ -150,11 +154,11 @@ def compose_spec(
         for container, fill in {**declared, **(fills or {})}.items():
             filled[container] = add_particles(spec, container, fill)
     if arm:
-        attach_arm(spec, mount_site=MOUNT_SITE)
+        attach_arm(spec, mount_site=MOUNT_SITE, profile=robot)
     return spec, objects, filled, layout, arm
 
 
-def settle(model: mujoco.MjModel, data: mujoco.MjData, steps: int, has_arm: bool) -> None:
+def settle(model: mujoco.MjModel, data: mujoco.MjData, steps: int, has_arm: bool, robot: RobotProfile = LWR) -> None:
     """Step ``steps`` times so objects and particles come to rest; the arm (if any) holds its pose.
 
     The arm is held by gravity compensation from MuJoCo's own bias forces (exact at rest), so settling
@@ -163,8 +167,8 @@ def settle(model: mujoco.MjModel, data: mujoco.MjData, steps: int, has_arm: bool
     if not has_arm:
         mujoco.mj_step(model, data, steps)
         return
-    dofs = np.array([model.jnt_dofadr[model.joint(name).id] for name in JOINTS])
-    motors = np.array([model.actuator(name).id for name in JOINTS])
+    dofs = np.array([model.jnt_dofadr[model.joint(name).id] for name in robot.joints])
+    motors = np.array([model.actuator(name).id for name in robot.joints])
     for _ in range(steps):
         mujoco.mj_step1(model, data)
         data.ctrl[motors] = data.qfrc_bias[dofs]
@@ -187,8 +191,9 @@ def build_world(
     edit: Callable[[mujoco.MjSpec], None] | None = None,
     fills: Mapping[str, ParticleSpec] | None = None,
     welds: Mapping[str, bool] | None = None,
+    robot: RobotProfile = LWR,
 ) -> World:
-    """Compile ``scene_path`` with a seeded placement, particles and the arm, and let it settle.
+    """Compile ``scene_path`` with a seeded placement, particles and ``robot``'s arm, and let it settle.
 
     edit : called with the composed spec just before compiling, to add what a caller needs (a co-worker's
         mocap hand, a test fixture's weld); bodies it adds are not objects.
@@ -196,9 +201,9 @@ def build_world(
     welds : weld equalities to switch on or off at the start (``{"cap_on": True}`` closes the bottle).
 
     The placement lives in the model's ``qpos0``, so ``mj_resetData`` returns to the unsettled layout
-    (with the arm straight up; the built world starts it at ``HOME_Q``).
+    (with the arm at zero angles; the built world starts it at the profile's ``home_q``).
     """
-    spec, objects, filled, layout, has_arm = compose_spec(scene_path, seed, particles, arm, fills, welds)
+    spec, objects, filled, layout, has_arm = compose_spec(scene_path, seed, particles, arm, fills, welds, robot)
     if edit is not None:
         edit(spec)
     try:
@@ -208,11 +213,11 @@ def build_world(
     data = mujoco.MjData(model)
     if has_arm:
         # The arm starts at its ready posture with the gripper open, clear of the table.
-        for name, angle in zip(JOINTS, HOME_Q, strict=True):
+        for name, angle in zip(robot.joints, robot.home_q, strict=True):
             data.qpos[model.jnt_qposadr[model.joint(name).id]] = angle
-        for name in FINGERS:
-            data.qpos[model.jnt_qposadr[model.joint(name).id]] = MAX_WIDTH / 2
-        data.ctrl[model.actuator(GRIPPER_ACTUATOR).id] = MAX_WIDTH
+        for name in robot.fingers:
+            data.qpos[model.jnt_qposadr[model.joint(name).id]] = robot.gripper.max_width / 2
+        data.ctrl[model.actuator(robot.gripper.actuator).id] = robot.gripper.max_width
     mujoco.mj_forward(model, data)
-    settle(model, data, settle_steps, has_arm)
-    return World(model, data, objects, filled, layout, Path(scene_path), seed, has_arm)
+    settle(model, data, settle_steps, has_arm, robot)
+    return World(model, data, objects, filled, layout, Path(scene_path), seed, has_arm, robot)
