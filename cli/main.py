@@ -6,6 +6,7 @@ import typer
 
 from cli import bench, grammar_cmds, scene_cmd, seed_cmd
 from cli.diff_cmd import diff
+from cli.robots import list_cmd as robots_cmd
 from cli.run_cmd import run
 from cli.studio_cmd import studio
 from cli.teach_cmd import teach
@@ -23,6 +24,7 @@ app.add_typer(seed_cmd.import_app, name="import")
 app.add_typer(seed_cmd.export_app, name="export")
 grammar_cmds.register(app)
 scene_cmd.register(app)
+robots_cmd.register(app)
 app.command()(teach)
 app.command()(run)
 app.command()(diff)

@@ -13,6 +13,7 @@ import typer
 
 from cli.console import fail, note, stderr, stdout
 from cli.media_options import PlotOption, SnapshotsOption, VideoOption, WMSvgOption, media_probe
+from cli.robots.option import RobotOption
 from ktdsl.errors import KtError
 
 
@@ -53,6 +54,7 @@ def run(
     force: Annotated[
         bool, typer.Option("--force", help="With --demo: store a teaching round even if it fails its expects.")
     ] = False,
+    robot: RobotOption = None,
 ) -> None:
     """Run FILE in simulation. Speech lines on stdin: teach, done, open, close, stop, repeat, an object name.
 
@@ -96,7 +98,7 @@ def run(
                 media_probe(f"{file.name} seed {seed}", False, video, snapshots, plot, wm_svg) as probe:
             report = run_task(file, seed=seed, speech=schedule, speed=speed, realtime=interactive, max_time=max_time,
                               on_announce=said, scenario=scenario, demo=demo, library=library, force=force,
-                              on_note=note,
+                              on_note=note, robot=robot,
                               on_step=each_step(view.on_step if view is not None else None,
                                                 None if probe is None else probe.on_step))
     except TeachingRefused as refused:

@@ -10,6 +10,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from cli.robots.option import RobotOption
 from ktdsl.errors import KtError, LocatedError
 
 stderr = Console(stderr=True, markup=False, highlight=False, soft_wrap=True)
@@ -34,6 +35,15 @@ def scene_path(file: Path) -> Path:
     return program.scene
 
 
+def file_robot(file: Path) -> str | None:
+    """The ``robot "NAME".`` line of a task file (``None`` for a scene file or a task without one)."""
+    if file.suffix == ".xml":
+        return None
+    from ktdsl.grammar.program import load_program
+
+    return load_program(file).robot
+
+
 def scene(
     file: Annotated[Path, typer.Argument(help="A task file (.kt, its scene line is used) or a scene (.xml).")],
     png: Annotated[Path | None, typer.Option("--png", help="Write a picture of the settled scene here.")] = None,
@@ -43,14 +53,17 @@ def scene(
     camera: Annotated[str, typer.Option("--camera", help="A camera of the scene file.")] = "overview",
     particles: Annotated[bool, typer.Option("--particles/--no-particles", help="Fill the containers.")] = True,
     output: Annotated[OutputFormat, typer.Option("--format", help="How to print the objects.")] = OutputFormat.text,
+    robot: RobotOption = None,
 ) -> None:
     """Build the world of FILE under --seed, print where each object stands, and render it with --png."""
     # Imported here so `kt --help` and the language commands do not pay for MuJoCo and a GL context.
+    from ktdsl.robot.arms.catalogue import robot_profile
     from ktdsl.robot.sim.render import render_png
     from ktdsl.robot.sim.world import build_world
 
     try:
-        world = build_world(scene_path(file), seed=seed, particles=particles)
+        arm = robot_profile(robot or file_robot(file))
+        world = build_world(scene_path(file), seed=seed, particles=particles, robot=arm)
         if png is not None:
             render_png(world, png, width=width, height=height, camera=camera)
     except KtError as error:

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from cli.console import fail, stdout
+from cli.robots.option import RobotOption
 from ktdsl.errors import KtError
 
 
@@ -30,6 +31,7 @@ def studio(
     scenario: Annotated[
         Path | None, typer.Option(help="What the person does and says during a run (scenarios/*.scn).")
     ] = None,
+    robot: RobotOption = None,
 ) -> None:
     """Serve FILE's robot on a web page: drag the arm by its handle, speak by buttons, watch the working memory."""
     from ktdsl.grammar.checker import load_valid_program
@@ -51,7 +53,7 @@ def studio(
     except KtError as error:
         raise fail(error) from None
     try:
-        page = StudioPage(file, seed=seed, host=host, port=port, scenario=scenario, job=Job(mode.value))
+        page = StudioPage(file, seed=seed, host=host, port=port, scenario=scenario, job=Job(mode.value), robot=robot)
     except OSError as error:
         raise fail(KtError(f"cannot serve on {host}:{port}: {error.strerror or error}")) from None
     if page.port != port:

@@ -10,6 +10,7 @@ import typer
 
 from cli.console import fail, note, stderr, stdout
 from cli.media_options import SnapshotsOption, VideoOption, WMSvgOption, media_probe
+from cli.robots.option import RobotOption
 from ktdsl.errors import KtError
 
 
@@ -44,6 +45,7 @@ def teach(
     force: Annotated[
         bool, typer.Option("--force", help="Store the demonstration even if it fails its expects (with a warning).")
     ] = False,
+    robot: RobotOption = None,
 ) -> None:
     """Teach FILE from one demonstration, then write what was learned back into it (see `git diff`).
 
@@ -78,7 +80,7 @@ def teach(
         with view or nullcontext(), \
                 media_probe(f"{file.name} teaching", True, video, snapshots, None, wm_svg) as probe:
             report = teach_task(file, demo=demo, replay=replay, seed=seed, out=out, reuse=not fresh, library=library,
-                                on_progress=progress, record=record, force=force, on_note=note,
+                                on_progress=progress, record=record, force=force, on_note=note, robot=robot,
                                 on_step=each_step(view.on_step if view is not None else None,
                                                   None if probe is None else probe.on_step))
     except DemonstrationRejected as rejected:

@@ -18,12 +18,13 @@ MAX_MODULES_PER_FOLDER = 12
 ROBOT_ROOMS = {
     "geometry": set(),
     "media": set(),
-    "sim": {"geometry", "media"},
-    "control": {"geometry", "sim"},
+    "arms": set(),
+    "sim": {"geometry", "media", "arms"},
+    "control": {"geometry", "sim", "arms"},
     "learning": {"geometry"},
     "people": {"geometry", "sim"},
     "judging": {"geometry", "sim"},
-    "manager": {"geometry", "sim", "control", "learning", "people", "judging", "media"},
+    "manager": {"geometry", "sim", "control", "learning", "people", "judging", "media", "arms"},
 }
 """The rooms of ``ktdsl/robot/`` and the rooms each may import (the README's Layout section draws them)."""
 

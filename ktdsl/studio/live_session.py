@@ -52,8 +52,8 @@ class View(Protocol):
 class LiveSession:
     """Runs the jobs the page asks for, one after the other, in a daemon thread."""
 
-    def __init__(self, view: View, path: Path, seed: int, scenario: Path | None):
-        self.view, self.path, self.seed, self.scenario = view, path, seed, scenario
+    def __init__(self, view: View, path: Path, seed: int, scenario: Path | None, robot: str | None = None):
+        self.view, self.path, self.seed, self.scenario, self.robot = view, path, seed, scenario, robot
         self.speech = SpeechSchedule()
         self.session: Session | None = None
         self._jobs: queue.Queue[Job] = queue.Queue()
@@ -113,7 +113,8 @@ class LiveSession:
                 self.view.finished("internal error", traceback.format_exc(limit=3))
 
     def _teach(self) -> None:
-        report = teach_task(self.path, seed=self.seed, by_hand=ByHand(self.speech, self._on_step, self._ending))
+        report = teach_task(self.path, seed=self.seed, by_hand=ByHand(self.speech, self._on_step, self._ending),
+                            robot=self.robot)
         segments = "\n".join(f"{s.name} {s.kind} -> {s.subtask} ({s.duration:.2f} s)" for s in report.segments)
         self.view.finished(
             f"taught in {report.teaching_time:.1f} s: {len(report.segments)} segments, written to {report.path}",
@@ -122,7 +123,7 @@ class LiveSession:
 
     def _run(self) -> None:
         report = run_task(self.path, seed=self.seed, speech=self.speech, realtime=True, scenario=self.scenario,
-                          on_step=self._on_step, stop_when=self._ending)
+                          on_step=self._on_step, stop_when=self._ending, robot=self.robot)
         verdicts = "\n".join(f"[{'x' if v.passed else ' '}] {v.name}: {v.detail}" for v in report.verdicts)
         self.view.finished(
             f"{'SUCCESS' if report.success else 'FAILURE'} after {report.sim_time_s:.1f} s of simulation",

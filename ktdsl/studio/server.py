@@ -44,7 +44,7 @@ class StudioPage:
     """The page served on ``host:port``; :meth:`serve` runs until interrupted."""
 
     def __init__(self, path: Path, *, seed: int = 0, host: str = "127.0.0.1", port: int = 8080,
-                 scenario: Path | None = None, job: Job = Job.TEACH):
+                 scenario: Path | None = None, job: Job = Job.TEACH, robot: str | None = None):
         self.path = path
         self.server = viser.ViserServer(host=host, port=port, label=f"kt studio · {path.name}", verbose=False)
         scene = self.server.scene
@@ -81,7 +81,7 @@ class StudioPage:
         self._cues: viser.GuiButtonGroupHandle | None = None
         self._rate_mark = (time.monotonic(), 0.0)
         self._real_time = 1.0
-        self.live = LiveSession(self, path, seed, scenario)
+        self.live = LiveSession(self, path, seed, scenario, robot)
         self.say.on_click(lambda event: self.hear(event.target.value))
         self.say_line.on_click(lambda _event: self.hear(self.line.value))
         self.teach_anew.on_click(lambda _event: self.live.request(Job.TEACH))

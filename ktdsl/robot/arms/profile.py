@@ -6,6 +6,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import mujoco
 import numpy as np
 
 
@@ -80,3 +81,9 @@ class RobotProfile:
     def mjcf_path(self) -> Path:
         """The MJCF file, generated into the cache first if this profile is built from another package."""
         return self.make_mjcf()
+
+    def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper joint angles, rad, as the MJCF states them."""
+        model = mujoco.MjModel.from_xml_path(str(self.mjcf_path()))
+        ranges = np.array([model.joint(name).range for name in self.joints])
+        return ranges[:, 0].copy(), ranges[:, 1].copy()

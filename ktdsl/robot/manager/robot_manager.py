@@ -250,7 +250,7 @@ class SimRobotManager:
     def _grasped(self) -> str | None:
         if self.gripper.command != "close":
             return None
-        return grasped_object(self.world, *self.world.robot.fingers)
+        return grasped_object(self.world, *self.arm.finger_bodies)
 
     def _notice_lifted(self) -> None:
         """Mark objects lifted off their resting place by someone else, and report it as a percept."""

@@ -86,6 +86,8 @@ class Arm:
         self.finger_joint_ids = np.array([self.joint_id(n) for n in profile.fingers])
         self.finger_qpos_adr = model.jnt_qposadr[self.finger_joint_ids]
         self.finger_dof_adr = model.jnt_dofadr[self.finger_joint_ids]
+        self.finger_bodies = tuple(model.body(model.jnt_bodyid[j]).name for j in self.finger_joint_ids)
+        """The bodies the finger joints move (in lwr4.xml named as their joints, in the Franka hands not)."""
         self.gripper_actuator_id = self.actuator_id(profile.gripper.actuator)
         self.tcp_site_id = self.site_id(profile.tcp_site)
         self.base_body_id = self.body_id(profile.base_body)

@@ -15,11 +15,12 @@ def penetrations(world: World, tolerance: float = 1e-3) -> tuple[tuple[str, str,
     """
     model, data = world.model, world.data
     particles = {name for names in world.particles.values() for name in names}
+    base = world.robot.base_body
     found: dict[tuple[str, str], float] = {}
     for contact in data.contact[: data.ncon]:
         if contact.dist > -tolerance:
             continue
-        roots = sorted(_owner(model, model.geom_bodyid[g], world.robot.base_body) for g in (contact.geom1, contact.geom2))
+        roots = sorted(_owner(model, model.geom_bodyid[g], base) for g in (contact.geom1, contact.geom2))
         if roots[0] == roots[1] or particles & set(roots):
             continue
         key = (roots[0], roots[1])

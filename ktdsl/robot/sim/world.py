@@ -11,9 +11,9 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.sim import placement as placing
 from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.arms.profile import RobotProfile
+from ktdsl.robot.sim import placement as placing
 from ktdsl.robot.sim.arm import attach_arm
 from ktdsl.robot.sim.particles import ParticleSpec, add_particles, particle_specs
 from ktdsl.robot.sim.scene import (

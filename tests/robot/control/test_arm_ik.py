@@ -5,9 +5,9 @@ import pinocchio as pin
 import pytest
 
 from ktdsl.errors import RobotError
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.inverse_kinematics import solve_ik
-from ktdsl.robot.sim.arm import HOME_Q
 
 
 @pytest.fixture(scope="module")
@@ -18,9 +18,9 @@ def model() -> ArmModel:
 def test_finds_poses_of_random_configurations(model):
     rng = np.random.default_rng(3)
     for _ in range(10):
-        q_true = np.clip(HOME_Q + rng.normal(scale=0.4, size=7), model.lower + 0.1, model.upper - 0.1)
+        q_true = np.clip(LWR.home_q + rng.normal(scale=0.4, size=7), model.lower + 0.1, model.upper - 0.1)
         target = model.fk(q_true)
-        solution = solve_ik(model, target, HOME_Q)
+        solution = solve_ik(model, target, LWR.home_q)
         assert solution.converged, solution
         assert np.abs(pin.log6(model.fk(solution.q).actInv(target)).vector).max() < 1e-3
         assert np.all(solution.q >= model.lower) and np.all(solution.q <= model.upper)
@@ -28,7 +28,7 @@ def test_finds_poses_of_random_configurations(model):
 
 def test_out_of_reach_is_not_converged(model):
     target = pin.SE3(np.diag([1.0, -1.0, -1.0]), np.array([1.2, 0.0, 0.3]))
-    solution = solve_ik(model, target, HOME_Q)
+    solution = solve_ik(model, target, LWR.home_q)
     assert not solution.converged
     assert solution.position_error > 0.1
 
@@ -40,10 +40,10 @@ def test_side_grasp_close_to_the_base_hits_the_elbow_limit(model):
         approach, fingers = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
         return pin.SE3(np.column_stack([fingers, np.cross(approach, fingers), approach]), np.array([r, 0.0, 0.09]))
 
-    assert solve_ik(model, side_grasp(0.65), HOME_Q).converged
-    assert not solve_ik(model, side_grasp(0.50), HOME_Q).converged
+    assert solve_ik(model, side_grasp(0.65), LWR.home_q).converged
+    assert not solve_ik(model, side_grasp(0.50), LWR.home_q).converged
 
 
 def test_bad_start_shape_is_refused(model):
     with pytest.raises(RobotError, match=r"q0 with shape \(7,\)"):
-        solve_ik(model, model.fk(HOME_Q), np.zeros(6))
+        solve_ik(model, model.fk(LWR.home_q), np.zeros(6))

@@ -5,8 +5,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from ktdsl.robot.arms.lwr import LWR_XML
 from ktdsl.robot.control.arm_model import ArmModel
-from ktdsl.robot.sim.arm import ARM_XML, Arm, attach_arm
+from ktdsl.robot.sim.arm import Arm, attach_arm
 
 TOL = 1e-9
 SCENE = """
@@ -26,7 +27,7 @@ def configurations(model: ArmModel, n: int = 20, seed: int = 0):
 @pytest.fixture(scope="module", params=["standalone", "tilted_mount"])
 def sim(request):
     if request.param == "standalone":
-        model = mujoco.MjModel.from_xml_path(str(ARM_XML))
+        model = mujoco.MjModel.from_xml_path(str(LWR_XML))
     else:
         spec = mujoco.MjSpec.from_string(SCENE)
         attach_arm(spec)

@@ -3,9 +3,10 @@
 import mujoco
 import numpy as np
 
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.gravity_compensation import GravityCompensation
-from ktdsl.robot.sim.arm import HOME_Q, Arm
+from ktdsl.robot.sim.arm import Arm
 from tests.robot.arm_alone import arm_alone
 
 
@@ -21,7 +22,7 @@ def run(q0: np.ndarray, seconds: float) -> tuple[Arm, float]:
 
 
 def test_holds_home_pose_for_5_s():
-    _, drift = run(HOME_Q, 5.0)
+    _, drift = run(LWR.home_q, 5.0)
     assert drift < 1e-6
 
 
@@ -34,7 +35,7 @@ def test_holds_random_poses():
 
 
 def test_without_compensation_the_arm_falls():
-    arm = arm_alone(HOME_Q)
+    arm = arm_alone(LWR.home_q)
     for _ in range(100):
         mujoco.mj_step(arm.model, arm.data)
-    assert np.abs(arm.q - HOME_Q).max() > 1e-2
+    assert np.abs(arm.q - LWR.home_q).max() > 1e-2

@@ -4,9 +4,10 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.cartesian_impedance import CartesianImpedance, CartesianReference
-from ktdsl.robot.sim.arm import HOME_Q, TORQUE_LIMITS, VELOCITY_LIMITS, Arm
+from ktdsl.robot.sim.arm import Arm
 from tests.robot.arm_alone import arm_alone
 
 
@@ -16,7 +17,7 @@ def step(arm: Arm) -> None:
     mujoco.mj_kinematics(arm.model, arm.data)
 
 
-def make_arm(q0: np.ndarray = HOME_Q) -> tuple[Arm, ArmModel]:
+def make_arm(q0: np.ndarray = LWR.home_q) -> tuple[Arm, ArmModel]:
     arm = arm_alone(q0, opening=0.06)
     return arm, ArmModel.for_arm(arm)
 
@@ -45,7 +46,7 @@ def circle(centre: np.ndarray, rotation: np.ndarray, radius: float, speed: float
 def test_tracks_a_0_2_m_per_s_circle_within_3_mm_rms():
     arm, model = make_arm()
     control = CartesianImpedance(model)
-    start = model.fk(HOME_Q)
+    start = model.fk(LWR.home_q)
     radius = 0.1
     reference = circle(start.translation - [0, radius, 0], start.rotation, radius, speed=0.2, ramp=0.5)
     steps = round((0.5 + 2 * np.pi * radius / 0.2) / arm.model.opt.timestep)
@@ -62,14 +63,14 @@ def test_tracks_a_0_2_m_per_s_circle_within_3_mm_rms():
     assert np.sqrt(np.mean(errors**2)) < 3e-3
     assert errors.max() < 5e-3
     assert rotation_errors.max() < np.deg2rad(1.0)
-    assert np.all(peak_tau < TORQUE_LIMITS)
-    assert np.all(peak_dq < VELOCITY_LIMITS)
+    assert np.all(peak_tau < LWR.torque_limits)
+    assert np.all(peak_dq < LWR.velocity_limits)
 
 
 def test_without_feed_forward_tracking_is_worse():
     arm, model = make_arm()
     control = CartesianImpedance(model)
-    start = model.fk(HOME_Q)
+    start = model.fk(LWR.home_q)
     reference = circle(start.translation - [0, 0.1, 0], start.rotation, 0.1, speed=0.2, ramp=0.5)
     errors = []
     for _ in range(1000):
@@ -83,7 +84,7 @@ def test_without_feed_forward_tracking_is_worse():
 def test_step_response_is_critically_damped():
     arm, model = make_arm()
     control = CartesianImpedance(model)
-    start = model.fk(HOME_Q)
+    start = model.fk(LWR.home_q)
     offset = np.array([0.02, -0.01, 0.015])
     target = CartesianReference.hold(pin.SE3(start.rotation, start.translation + offset))
     direction = offset / np.linalg.norm(offset)
@@ -102,15 +103,15 @@ def test_step_response_is_critically_damped():
 
 def test_null_space_posture_moves_the_elbow_not_the_tcp():
     arm, model = make_arm()
-    posture = HOME_Q + np.array([0.0, 0.0, 0.6, 0.0, 0.0, 0.0, 0.0])
+    posture = LWR.home_q + np.array([0.0, 0.0, 0.6, 0.0, 0.0, 0.0, 0.0])
     control = CartesianImpedance(model, posture=posture)
-    hold = CartesianReference.hold(model.fk(HOME_Q))
+    hold = CartesianReference.hold(model.fk(LWR.home_q))
     drift = 0.0
     for _ in range(1500):
         arm.apply(control.torque(arm.q, arm.dq, hold))
         step(arm)
         drift = max(drift, float(np.linalg.norm(arm.tcp_pose_base().translation - hold.pose.translation)))
-    assert abs(arm.q[2] - HOME_Q[2]) > 0.2
+    assert abs(arm.q[2] - LWR.home_q[2]) > 0.2
     assert drift < 1e-3
 
 
@@ -119,15 +120,15 @@ def test_far_target_saturates_at_the_torque_limits():
     control = CartesianImpedance(model)
     far = CartesianReference.hold(pin.SE3(np.eye(3), np.array([1.5, 1.0, 1.5])))
     tau = control.torque(arm.q, arm.dq, far)
-    assert np.all(np.abs(tau) <= TORQUE_LIMITS)
-    assert np.any(np.isclose(np.abs(tau), TORQUE_LIMITS))
+    assert np.all(np.abs(tau) <= LWR.torque_limits)
+    assert np.any(np.isclose(np.abs(tau), LWR.torque_limits))
 
 
 def test_holding_at_rest_commands_gravity():
     arm, model = make_arm()
-    control = CartesianImpedance(model, posture=HOME_Q)
-    tau = control.torque(HOME_Q, np.zeros(7), CartesianReference.hold(model.fk(HOME_Q)))
-    np.testing.assert_allclose(tau, model.gravity(HOME_Q), atol=1e-9)
+    control = CartesianImpedance(model, posture=LWR.home_q)
+    tau = control.torque(LWR.home_q, np.zeros(7), CartesianReference.hold(model.fk(LWR.home_q)))
+    np.testing.assert_allclose(tau, model.gravity(LWR.home_q), atol=1e-9)
 
 
 def test_singular_straight_arm_stays_finite():
@@ -136,4 +137,4 @@ def test_singular_straight_arm_stays_finite():
     up = model.fk(np.zeros(7))
     target = CartesianReference.hold(pin.SE3(up.rotation, up.translation + [0, 0, 0.05]))
     tau = control.torque(np.zeros(7), np.zeros(7), target)
-    assert np.all(np.isfinite(tau)) and np.all(np.abs(tau) <= TORQUE_LIMITS)
+    assert np.all(np.isfinite(tau)) and np.all(np.abs(tau) <= LWR.torque_limits)

@@ -6,10 +6,11 @@ import pinocchio as pin
 import pytest
 
 from ktdsl.errors import RobotError
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
-from ktdsl.robot.sim.arm import HOME_Q, Arm
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.runtime.interface import ControlMode
 from tests.robot.arm_alone import arm_alone
 
@@ -24,7 +25,7 @@ def step(arm: Arm) -> None:
 
 
 def make_switch(blend_time: float = 0.2) -> tuple[Arm, ModeSwitch]:
-    arm = arm_alone(HOME_Q, LET_GO, opening=0.06)
+    arm = arm_alone(LWR.home_q, LET_GO, opening=0.06)
     return arm, ModeSwitch(ArmModel.for_arm(arm), blend_time=blend_time)
 
 

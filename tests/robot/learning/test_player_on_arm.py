@@ -7,12 +7,12 @@ from dmp_demos import minimum_jerk
 
 from ktdsl.grammar.model import Atom, Compound, Primitive
 from ktdsl.grammar.params import Params
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.cartesian_impedance import CartesianImpedance, CartesianReference
 from ktdsl.robot.geometry.frames import Frame, pose_to_se3, se3_to_pose
 from ktdsl.robot.learning.pose_dmp import PoseDMP
 from ktdsl.robot.learning.primitive_player import PrimitivePlayer
-from ktdsl.robot.sim.arm import HOME_Q
 from tests.robot.arm_alone import arm_alone
 
 HEAD = Compound(functor="noa", args=(Atom(name="cup"),))
@@ -36,7 +36,7 @@ def run_on_arm(arm, control, player, seconds):
 
 
 def test_foa_then_noa_on_the_arm_reach_a_moved_cup():
-    arm = arm_alone(HOME_Q)
+    arm = arm_alone(LWR.home_q)
     control = CartesianImpedance(ArmModel.for_arm(arm))
     params = Params()
     home = se3_to_pose(arm.tcp_pose_base())

@@ -3,11 +3,12 @@
 import mujoco
 import numpy as np
 
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.gravity_compensation import GravityCompensation
 from ktdsl.robot.people.hand_spring import HandSpring, TeacherGains, site_pose
 from ktdsl.robot.people.min_jerk import PoseSample, quat_conj, quat_log, quat_mul
-from ktdsl.robot.sim.arm import HOME_Q, Arm
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.world import build_world
 
 ZERO = np.zeros(3)
@@ -17,7 +18,7 @@ def arm_and_spring():
     world = build_world("scenes/kitchen.xml", seed=0, particles=False, settle_steps=0)
     m, d = world.model, world.data
     arm = Arm(m, d)
-    arm.set_q(HOME_Q)
+    arm.set_q(LWR.home_q)
     mujoco.mj_forward(m, d)
     spring = HandSpring(m, d, arm.tcp_site_id, int(m.site_bodyid[arm.tcp_site_id]))
     return m, d, arm, spring

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from ktdsl.errors import KtSemanticError, RobotError
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.gravity_compensation import GravityCompensation
 from ktdsl.robot.judging.judges import fraction_inside, tilt
@@ -14,7 +15,7 @@ from ktdsl.robot.people.coworker import SimulatedCoworker, with_coworker_hand
 from ktdsl.robot.people.demo_script import load_script, parse_script
 from ktdsl.robot.people.min_jerk import quat_conj, quat_log, quat_mul
 from ktdsl.robot.people.teacher import SimulatedTeacher, site_pose
-from ktdsl.robot.sim.arm import HOME_Q, Arm
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.gripper import Gripper
 from ktdsl.robot.sim.world import build_world
 
@@ -37,7 +38,7 @@ def teach(script_text, seed, world=None, coworker=False):
         world = build_world(SCENE, seed=seed, particles=False, settle_steps=0)
     m, d = world.model, world.data
     arm = Arm(m, d)
-    arm.set_q(HOME_Q)
+    arm.set_q(LWR.home_q)
     control = GravityCompensation(ArmModel.for_arm(arm))
     helper = SimulatedCoworker(m, d, parse_script(""), seed=seed) if coworker else None
     teacher = SimulatedTeacher(
@@ -139,7 +140,7 @@ def test_the_bundled_pour_demo_pours_the_water_into_the_cup():
     world = build_world(SCENE, seed=seed, settle_steps=0, edit=with_coworker_hand)
     m, d = world.model, world.data
     arm = Arm(m, d)
-    arm.set_q(HOME_Q)
+    arm.set_q(LWR.home_q)
     gripper = Gripper(arm)
     gripper.open()
     control = GravityCompensation(ArmModel.for_arm(arm))
@@ -170,7 +171,7 @@ def test_the_hand_takes_the_arm_only_at_its_first_motion():
     world = build_world(SCENE, seed=0, particles=False, settle_steps=0)
     m, d = world.model, world.data
     arm = Arm(m, d)
-    arm.set_q(HOME_Q)
+    arm.set_q(LWR.home_q)
     control = GravityCompensation(ArmModel.for_arm(arm))
     teacher = SimulatedTeacher(m, d, parse_script("say teach\npause 0.5\nmove 1.0 by 0 0 0.05\n"), seed=0)
     pushed_while_waiting, moved = False, False
@@ -181,7 +182,7 @@ def test_the_hand_takes_the_arm_only_at_its_first_motion():
         pushed_while_waiting |= bool(d.xfrc_applied.any())
         if d.time >= 0.2 and not moved:
             # The robot moves the arm before the teacher takes it: the first keyframe starts from there.
-            arm.set_q(HOME_Q + np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0]))
+            arm.set_q(LWR.home_q + np.array([0.0, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0]))
             moved = True
         arm.apply(control.torque(arm.q, arm.dq))
         mujoco.mj_step(m, d)

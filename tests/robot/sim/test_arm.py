@@ -5,16 +5,8 @@ import numpy as np
 import pytest
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.sim.arm import (
-    ARM_XML,
-    FINGERS,
-    HOME_Q,
-    JOINTS,
-    TORQUE_LIMITS,
-    Arm,
-    attach_arm,
-    load_arm_spec,
-)
+from ktdsl.robot.arms.lwr import LWR, LWR_XML
+from ktdsl.robot.sim.arm import Arm, attach_arm, load_arm_spec
 
 SCENE = """
 <mujoco model="inline_scene">
@@ -37,11 +29,11 @@ def scene_with_arm() -> tuple[mujoco.MjModel, mujoco.MjData]:
 
 
 def test_arm_file_has_the_lwr_figures():
-    model = mujoco.MjModel.from_xml_path(str(ARM_XML))
+    model = mujoco.MjModel.from_xml_path(str(LWR_XML))
     arm = Arm(model, mujoco.MjData(model))
     limits = np.rad2deg(model.jnt_range[arm.joint_ids, 1])
     np.testing.assert_allclose(limits, [170, 120, 170, 120, 170, 120, 170])
-    np.testing.assert_allclose(model.actuator_ctrlrange[arm.actuator_ids, 1], TORQUE_LIMITS)
+    np.testing.assert_allclose(model.actuator_ctrlrange[arm.actuator_ids, 1], LWR.torque_limits)
     assert model.actuator_gainprm[arm.actuator_ids, 0].tolist() == [1.0] * 7
     assert not model.actuator_biasprm[arm.actuator_ids].any()
     arm_bodies = [model.body(n).id for n in ("lwr_base", *(f"lwr_link{i}" for i in range(1, 8)))]
@@ -51,7 +43,7 @@ def test_arm_file_has_the_lwr_figures():
 
 
 def test_straight_arm_has_lwr_link_lengths():
-    model = mujoco.MjModel.from_xml_path(str(ARM_XML))
+    model = mujoco.MjModel.from_xml_path(str(LWR_XML))
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     z = {name: data.xpos[model.body(name).id][2] for name in ("lwr_link2", "lwr_link4", "lwr_link6")}
@@ -65,9 +57,9 @@ def test_straight_arm_has_lwr_link_lengths():
 def test_attach_to_a_scene_keeps_names_and_mount_pose():
     model, data = scene_with_arm()
     arm = Arm(model, data)
-    assert [model.joint(int(i)).name for i in arm.joint_ids] == list(JOINTS)
-    assert [model.actuator(int(i)).name for i in arm.actuator_ids] == list(JOINTS)
-    assert [model.joint(int(i)).name for i in arm.finger_joint_ids] == list(FINGERS)
+    assert [model.joint(int(i)).name for i in arm.joint_ids] == list(LWR.joints)
+    assert [model.actuator(int(i)).name for i in arm.actuator_ids] == list(LWR.joints)
+    assert [model.joint(int(i)).name for i in arm.finger_joint_ids] == list(LWR.fingers)
     mujoco.mj_forward(model, data)
     base = arm.base_pose()
     np.testing.assert_allclose(base.translation, [0.1, -0.2, 0.3], atol=1e-12)
@@ -84,10 +76,10 @@ def test_attach_leaves_no_mujoco_log(tmp_path, monkeypatch):
 def test_tcp_pose_base_is_world_pose_seen_from_the_base():
     model, data = scene_with_arm()
     arm = Arm(model, data)
-    arm.set_q(HOME_Q)
+    arm.set_q(LWR.home_q)
     world = arm.tcp_pose()
     np.testing.assert_allclose(arm.base_pose().act(arm.tcp_pose_base()).homogeneous, world.homogeneous, atol=1e-12)
-    # At HOME_Q the gripper points straight down: the approach axis z is -z of the world.
+    # At LWR.home_q the gripper points straight down: the approach axis z is -z of the world.
     np.testing.assert_allclose(world.rotation[:, 2], [0, 0, -1], atol=1e-9)
 
 

@@ -8,11 +8,12 @@ import pinocchio as pin
 import pytest
 
 from ktdsl.errors import RobotError
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
-from ktdsl.robot.sim.arm import HOME_Q, TORQUE_LIMITS, Arm, attach_arm
-from ktdsl.robot.sim.gripper import MAX_WIDTH, Gripper, GripperState
+from ktdsl.robot.sim.arm import Arm, attach_arm
+from ktdsl.robot.sim.gripper import Gripper, GripperState
 from ktdsl.runtime.interface import ControlMode
 
 SCENE = """
@@ -41,9 +42,9 @@ class Rig:
         self.data = mujoco.MjData(self.model)
         self.arm = Arm(self.model, self.data)
         self.gripper = Gripper(self.arm)
-        self.data.qpos[self.arm.finger_qpos_adr] = MAX_WIDTH / 2
+        self.data.qpos[self.arm.finger_qpos_adr] = LWR.gripper.max_width / 2
         self.gripper.open()
-        self.arm.set_q(HOME_Q)
+        self.arm.set_q(LWR.home_q)
         self.switch = ModeSwitch(ArmModel.for_arm(self.arm))
         self.switch.switch(ControlMode.EXECUTE, 0.0, self.arm.q, self.arm.dq)
         self.peak_tau = np.zeros(7)
@@ -112,7 +113,7 @@ def test_open_reaches_full_stroke_at_wsg50_speed():
         rig.step()
         peak_rate = max(peak_rate, abs(rig.gripper.width_rate) / 2)
     assert rig.gripper.state is GripperState.OPEN
-    assert rig.gripper.width == pytest.approx(MAX_WIDTH, abs=1e-3)
+    assert rig.gripper.width == pytest.approx(LWR.gripper.max_width, abs=1e-3)
     assert 0.3 < peak_rate < 0.45  # per finger; the WSG50 moves its fingers at up to 420 mm/s
 
 
@@ -160,4 +161,4 @@ def test_grasp_lift_and_shake_a_bottle_without_slip():
     assert rig.gripper.holding
     assert lifted[2] > 0.45
     assert max(slips) < 5e-3
-    assert np.all(rig.peak_tau < TORQUE_LIMITS)
+    assert np.all(rig.peak_tau < LWR.torque_limits)

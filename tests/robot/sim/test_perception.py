@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.sim.arm import FINGERS, Arm
+from ktdsl.robot.arms.lwr import LWR
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.gripper import Gripper
 from ktdsl.robot.sim.perception import Perception, grasped_object
 from ktdsl.robot.sim.world import build_world
@@ -118,7 +119,7 @@ def test_bad_settings(world):
 
 def test_grasped_object_is_the_one_between_both_fingers():
     world = build_world(SCENE, seed=0, particles=False, settle_steps=0)
-    assert grasped_object(world, *FINGERS) is None
+    assert grasped_object(world, *LWR.fingers) is None
     # Hang the bottle (weightless) between the open pads of the downward-pointing gripper, then close.
     arm = Arm(world.model, world.data)
     grasp = world.model.site_pos[world.site_id("water_grasp")]
@@ -130,4 +131,4 @@ def test_grasped_object_is_the_one_between_both_fingers():
         world.data.ctrl[arm.actuator_ids] = world.data.qfrc_bias[arm.dof_adr]
         mujoco.mj_step(world.model, world.data)
     assert arm.finger_q.sum() == pytest.approx(0.068, abs=0.003)
-    assert grasped_object(world, *FINGERS) == "water"
+    assert grasped_object(world, *LWR.fingers) == "water"

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from ktdsl.errors import RobotError
+from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.judging import judges
-from ktdsl.robot.sim.arm import HOME_Q, Arm
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.particles import ParticleSpec, particle_specs
 from ktdsl.robot.sim.scene import load_scene_spec, scene_objects
 from ktdsl.robot.sim.world import build_world
@@ -80,7 +81,7 @@ def test_a_closed_bottle_has_its_cap_welded_on_and_it_stays():
 def test_arm_stands_on_its_mount_at_the_ready_pose(world):
     arm = Arm(world.model, world.data)
     assert world.has_arm
-    assert arm.q == pytest.approx(HOME_Q, abs=1e-6)
+    assert arm.q == pytest.approx(LWR.home_q, abs=1e-6)
     mount = world.data.site_xpos[world.site_id("robot_mount")]
     assert arm.base_pose().translation == pytest.approx(mount, abs=1e-9)
     assert arm.finger_q.sum() > 0.1  # open

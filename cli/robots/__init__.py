@@ -1,0 +1,1 @@
+"""The ``--robot`` option the simulating commands share, and ``kt robots``."""
