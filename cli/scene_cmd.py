@@ -79,7 +79,8 @@ def scene(
             {"name": name, "pos": [round(float(v), 4) for v in pos], "quat": [round(float(v), 4) for v in quat]}
         )
     if output is OutputFormat.json:
-        document = {"scene": str(world.scene_path), "seed": seed, "objects": rows, "png": str(png) if png else None}
+        document = {"scene": str(world.scene_path), "seed": seed, "robot": world.robot.name, "objects": rows,
+                    "png": str(png) if png else None}
         typer.echo(json.dumps(document, indent=2))
         return
     typer.echo(f"{world.scene_path} (seed {seed})")

@@ -12,6 +12,7 @@ import typer
 
 from cli.bench.jobs import AddressOption, BackendOption, JobsOption, ShipCodeOption, run_counted, workers_of
 from cli.console import fail, stderr, stdout
+from cli.robots.option import RobotOption
 from ktdsl.bench.runner import Backend
 from ktdsl.errors import KtError
 
@@ -34,6 +35,7 @@ def bench_paper(
     backend: BackendOption = Backend.local,
     address: AddressOption = None,
     ship_code: ShipCodeOption = False,
+    robot: RobotOption = None,
 ) -> None:
     """Teach and run pouring, coffee, cooperative coffee, the closed bottle and tea; print the paper's tables."""
     from ktdsl.bench.runner import merge
@@ -43,7 +45,7 @@ def bench_paper(
     workers = workers_of(jobs, backend, address, ship_code)
     experiments = EXPERIMENTS if only is None else tuple(e.strip() for e in only.split(",") if e.strip())
     try:
-        planned = jobs_for(trials, seed, frozenset(experiments))
+        planned = jobs_for(trials, seed, frozenset(experiments), robot=robot)
         started = time.perf_counter()
         results = merge(planned, run_counted(planned, workers))
     except KtError as error:

@@ -59,6 +59,8 @@ class Job:
     """``(name, value)`` overriding the task files' params when teaching and running (``kt bench sweep``)."""
     speed: float | None = None
     """The runs' DMP speed-up; None keeps ``run_task``'s default."""
+    robot: str | None = None
+    """The arm profile to teach and run on; None keeps the task files' (``lwr`` unless they name one)."""
 
     @property
     def run_seed(self) -> int:
@@ -80,13 +82,14 @@ def jobs_for(
     experiments: frozenset[str],
     params: tuple[tuple[str, float], ...] = (),
     speed: float | None = None,
+    robot: str | None = None,
 ) -> list[Job]:
-    """The units needed for ``experiments``, trial by trial (with ``params`` and ``speed``, see :class:`Job`)."""
+    """The units needed for ``experiments``, trial by trial (``params``, ``speed`` and ``robot``: see :class:`Job`)."""
     unknown = experiments - set(EXPERIMENTS)
     if unknown:
         raise KtError(f"unknown experiment(s) {', '.join(sorted(unknown))}; valid: {', '.join(EXPERIMENTS)}")
     return [
-        Job(trial, unit, seed, experiments, params, speed)
+        Job(trial, unit, seed, experiments, params, speed, robot)
         for trial in range(trials)
         for unit, serves in UNITS.items()
         if serves & experiments
@@ -122,13 +125,15 @@ def run_job(job: Job) -> dict:
 def _teach(path: Path, job: Job, demo: str, **options):
     from ktdsl.robot.manager.teaching import teach_task
 
-    return teach_task(path, demo=path.parent / demo, seed=job.teach_seed, params=dict(job.params), **options)
+    return teach_task(
+        path, demo=path.parent / demo, seed=job.teach_seed, params=dict(job.params), robot=job.robot, **options
+    )
 
 
 def _run(path: Path, job: Job, **options):
     from ktdsl.robot.manager.execution import run_task
 
-    return run_task(path, seed=job.run_seed, max_time=RUN_LIMIT, **job.run_options, **options)
+    return run_task(path, seed=job.run_seed, max_time=RUN_LIMIT, robot=job.robot, **job.run_options, **options)
 
 
 def _teaching(report) -> dict:

@@ -36,6 +36,12 @@ def geom_mesh(model: mujoco.MjModel, geom: int) -> trimesh.Trimesh | None:
     if kind == types.mjGEOM_PLANE:
         half = [s if s > 0 else PLANE_HALF_SIZE for s in size[:2]]
         return trimesh.creation.box(extents=(2 * half[0], 2 * half[1], 1e-3))
+    if kind == types.mjGEOM_MESH:
+        # The Franka profiles' links: MuJoCo's compiled copy, already in the geom's frame.
+        mesh = int(model.geom_dataid[geom])
+        vertices = model.mesh_vert[model.mesh_vertadr[mesh] : model.mesh_vertadr[mesh] + model.mesh_vertnum[mesh]]
+        faces = model.mesh_face[model.mesh_faceadr[mesh] : model.mesh_faceadr[mesh] + model.mesh_facenum[mesh]]
+        return trimesh.Trimesh(vertices=vertices.copy(), faces=faces.copy(), process=False)
     return None
 
 

@@ -83,7 +83,8 @@ class RobotProfile:
         return self.make_mjcf()
 
     def joint_limits(self) -> tuple[np.ndarray, np.ndarray]:
-        """Lower and upper joint angles, rad, as the MJCF states them."""
-        model = mujoco.MjModel.from_xml_path(str(self.mjcf_path()))
-        ranges = np.array([model.joint(name).range for name in self.joints])
+        """Lower and upper joint angles, rad, as the MJCF states them (every profile's file is in radians)."""
+        # Parsed, not compiled: compiling would load every mesh for eight numbers.
+        spec = mujoco.MjSpec.from_file(str(self.mjcf_path()))
+        ranges = np.array([spec.joint(name).range for name in self.joints])
         return ranges[:, 0].copy(), ranges[:, 1].copy()
