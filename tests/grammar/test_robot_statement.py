@@ -31,7 +31,8 @@ def test_the_program_names_its_robot_and_the_checker_allows_one(tmp_path):
     assert load_program(path).robot == "panda"
     assert [d.message for d in check_file(path)] == []
     path.write_text(TASK + 'robot "fr3".\n', encoding="utf-8")
-    assert [d.message for d in check_file(path)] == [f"a program runs on one robot; the first is declared at {path}:1:1"]
+    (twice,) = check_file(path)
+    assert twice.message == f"a program runs on one robot; the first is declared at {path}:1:1"
     library = tmp_path / "lib.kt"
     library.write_text('robot "fr3".\n', encoding="utf-8")
     path.write_text('include "lib.kt".\ntask t.\nopen t -> t.done.\n', encoding="utf-8")
