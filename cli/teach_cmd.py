@@ -14,6 +14,20 @@ from cli.robots.option import RobotOption
 from ktdsl.errors import KtError
 
 
+def default_demo(file: Path, default: Path, robot: str | None) -> Path:
+    """FILE's own demonstration, or its variant for the chosen arm's family (``coffee.franka.demo``)."""
+    from ktdsl.grammar.checker import load_valid_program
+    from ktdsl.robot.manager.teaching import chosen_robot, demo_for
+
+    try:
+        chosen = demo_for(default, chosen_robot(load_valid_program(file), robot))
+    except KtError as error:
+        raise fail(error) from None
+    if chosen != default:
+        note(f"teaching from {chosen}, this arm's variant of {default.name}")
+    return chosen
+
+
 def teach(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to teach; the learned part is written into it.")],
     demo: Annotated[
@@ -65,7 +79,7 @@ def teach(
         default = file.with_suffix(".demo")
         if not default.exists():
             raise fail(KtError(f"no demonstration given and {default} does not exist; use --demo or --replay"))
-        demo = default
+        demo = default_demo(file, default, robot)
 
     def progress(line: str) -> None:
         if not quiet and (" segment " in line or " announce " in line or " heard " in line):

@@ -123,11 +123,11 @@ def run_job(job: Job) -> dict:
 
 
 def _teach(path: Path, job: Job, demo: str, **options):
-    from ktdsl.robot.manager.teaching import teach_task
+    from ktdsl.robot.arms.catalogue import robot_profile
+    from ktdsl.robot.manager.teaching import demo_for, teach_task
 
-    return teach_task(
-        path, demo=path.parent / demo, seed=job.teach_seed, params=dict(job.params), robot=job.robot, **options
-    )
+    script = demo_for(path.parent / demo, robot_profile(job.robot))
+    return teach_task(path, demo=script, seed=job.teach_seed, params=dict(job.params), robot=job.robot, **options)
 
 
 def _run(path: Path, job: Job, **options):

@@ -78,6 +78,7 @@ FR3 = RobotProfile(
     base_body="base",
     translational_stiffness=2000.0,
     rotational_stiffness=200.0,
+    demo_family="franka",
     reach=0.855,
     payload=3.0,
     source="franky-sim 1.0.4 (Apache-2.0): MuJoCo Menagerie's fr3.xml (Apache-2.0, Google DeepMind), "

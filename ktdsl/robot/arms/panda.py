@@ -89,6 +89,7 @@ PANDA = RobotProfile(
     base_body="panda_link0",
     translational_stiffness=2000.0,
     rotational_stiffness=200.0,
+    demo_family="franka",
     reach=0.855,
     payload=3.0,
     source="example-robot-data 6.0.0 (BSD-3-Clause; the Panda description inside it is Apache-2.0, Franka Emika)",

@@ -67,6 +67,8 @@ class RobotProfile:
     """Where the model comes from and under which licence."""
     gains_note: str = ""
     """Why the gains differ from the paper's 2000 N/m and 200 N·m/rad, if they do."""
+    demo_family: str = ""
+    """Demonstration scripts written for this arm's family are named ``TASK.<family>.demo`` (``""``: none)."""
     restarts: tuple[np.ndarray, ...] = ()
     """Extra IK starting postures for the reach check, besides ``home_q``."""
 

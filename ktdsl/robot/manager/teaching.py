@@ -178,6 +178,18 @@ def chosen_robot(program: Program, robot: str | None) -> RobotProfile:
         raise LocatedError(str(error), SourceLocation(span.path, span.line, span.column)) from None
 
 
+def demo_for(demo: Path, robot: RobotProfile) -> Path:
+    """``demo``, or its variant for the arm's family beside it (``coffee.franka.demo``) if there is one.
+
+    A variant exists only where the arm cannot make a pose of the shared script (docs/demo-format.md).
+    """
+    if robot.demo_family:
+        variant = demo.with_suffix(f".{robot.demo_family}.demo")
+        if variant.is_file():
+            return variant
+    return demo
+
+
 def teach_task(
     path: str | Path,
     *,
