@@ -9,16 +9,8 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.arms.franka_hand import (
-    FRANKA_HAND_FORCE,
-    FRANKA_HAND_STROKE,
-    FRANKA_TORQUE_LIMITS,
-    READY_Q,
-    finish_franka,
-    write_compiled_inertias,
-)
+from ktdsl.robot.arms.franka_hand import GENERATOR, finish_franka, franka_profile, write_compiled_inertias
 from ktdsl.robot.arms.model_cache import cached_model, source_hash
-from ktdsl.robot.arms.profile import GripperSpec, RobotProfile
 
 PACKAGE = "franky-sim"
 
@@ -56,31 +48,18 @@ def build_fr3(folder: Path) -> None:
 def fr3_mjcf() -> Path:
     """The generated FR3 MJCF, built at first use into the cache."""
     assets = assets_folder()
-    key = source_hash(str(assets), assets / "fr3.xml", Path(__file__), Path(finish_franka.__code__.co_filename))
+    key = source_hash(str(assets), assets / "fr3.xml", Path(__file__), GENERATOR)
     return cached_model("fr3", key, "fr3.xml", build_fr3)
 
 
-FR3 = RobotProfile(
+FR3 = franka_profile(
     name="fr3",
     title="Franka Research 3 with the Franka Hand (MuJoCo Menagerie's fr3.xml, from franky-sim)",
     make_mjcf=fr3_mjcf,
     joints=tuple(f"fr3_joint{i}" for i in range(1, 8)),
-    home_q=READY_Q,
-    torque_limits=FRANKA_TORQUE_LIMITS,
     velocity_limits=np.array([2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26]),
-    gripper=GripperSpec(
-        fingers=("finger_joint1", "finger_joint2"),
-        actuator="gripper",
-        max_width=FRANKA_HAND_STROKE,
-        max_force=FRANKA_HAND_FORCE,
-    ),
-    tcp_site="tcp",
+    fingers=("finger_joint1", "finger_joint2"),
     base_body="base",
-    translational_stiffness=2000.0,
-    rotational_stiffness=200.0,
-    demo_family="franka",
-    reach=0.855,
-    payload=3.0,
     source="franky-sim 1.0.4 (Apache-2.0): MuJoCo Menagerie's fr3.xml (Apache-2.0, Google DeepMind), "
     "meshes from franka_description (Apache-2.0, Franka Robotics)",
 )

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from pathlib import Path
+
 import mujoco
 import numpy as np
 
-from ktdsl.robot.arms.profile import RobotProfile
+from ktdsl.robot.arms.profile import GripperSpec, RobotProfile
+
+GENERATOR = Path(__file__)
+"""This file: part of every Franka cache key, so a change here regenerates the models."""
 
 FRANKA_TORQUE_LIMITS = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
 """N·m, the Panda's and FR3's joint torque limits (Franka's datasheets)."""
@@ -109,3 +115,35 @@ def write_compiled_inertias(spec: mujoco.MjSpec) -> None:
         body.ipos = model.body_ipos[index]
         body.iquat = model.body_iquat[index]
         body.inertia = model.body_inertia[index]
+
+
+def franka_profile(
+    *,
+    name: str,
+    title: str,
+    make_mjcf: Callable[[], Path],
+    joints: tuple[str, ...],
+    velocity_limits: np.ndarray,
+    fingers: tuple[str, str],
+    base_body: str,
+    source: str,
+) -> RobotProfile:
+    """A Franka arm's profile: what the Panda and the FR3 share (Franka's datasheets) filled in."""
+    return RobotProfile(
+        name=name,
+        title=title,
+        make_mjcf=make_mjcf,
+        joints=joints,
+        home_q=READY_Q,
+        torque_limits=FRANKA_TORQUE_LIMITS,
+        velocity_limits=velocity_limits,
+        gripper=GripperSpec(fingers, "gripper", FRANKA_HAND_STROKE, FRANKA_HAND_FORCE),
+        tcp_site="tcp",
+        base_body=base_body,
+        translational_stiffness=2000.0,
+        rotational_stiffness=200.0,
+        reach=0.855,
+        payload=3.0,
+        source=source,
+        demo_family="franka",
+    )

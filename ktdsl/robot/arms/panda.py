@@ -10,16 +10,8 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.arms.franka_hand import (
-    FRANKA_HAND_FORCE,
-    FRANKA_HAND_STROKE,
-    FRANKA_TORQUE_LIMITS,
-    READY_Q,
-    finish_franka,
-    write_compiled_inertias,
-)
+from ktdsl.robot.arms.franka_hand import GENERATOR, finish_franka, franka_profile, write_compiled_inertias
 from ktdsl.robot.arms.model_cache import cached_model, source_hash
-from ktdsl.robot.arms.profile import GripperSpec, RobotProfile
 
 PACKAGE = "example-robot-data"
 URDF = "example-robot-data/robots/panda_description/urdf/panda.urdf"
@@ -67,30 +59,17 @@ def build_panda(folder: Path) -> None:
 def panda_mjcf() -> Path:
     """The generated Panda MJCF, built at first use into the cache."""
     share = share_folder()
-    key = source_hash(str(share), share / URDF, Path(__file__), Path(finish_franka.__code__.co_filename))
+    key = source_hash(str(share), share / URDF, Path(__file__), GENERATOR)
     return cached_model("panda", key, "panda.xml", build_panda)
 
 
-PANDA = RobotProfile(
+PANDA = franka_profile(
     name="panda",
     title="Franka Emika Panda with the Franka Hand (example-robot-data's URDF)",
     make_mjcf=panda_mjcf,
     joints=tuple(f"panda_joint{i}" for i in range(1, 8)),
-    home_q=READY_Q,
-    torque_limits=FRANKA_TORQUE_LIMITS,
     velocity_limits=np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]),
-    gripper=GripperSpec(
-        fingers=("panda_finger_joint1", "panda_finger_joint2"),
-        actuator="gripper",
-        max_width=FRANKA_HAND_STROKE,
-        max_force=FRANKA_HAND_FORCE,
-    ),
-    tcp_site="tcp",
+    fingers=("panda_finger_joint1", "panda_finger_joint2"),
     base_body="panda_link0",
-    translational_stiffness=2000.0,
-    rotational_stiffness=200.0,
-    demo_family="franka",
-    reach=0.855,
-    payload=3.0,
     source="example-robot-data 6.0.0 (BSD-3-Clause; the Panda description inside it is Apache-2.0, Franka Emika)",
 )

@@ -62,3 +62,14 @@ def test_an_unknown_robot_lists_the_profiles():
     assert robot_profile() is LWR and robot_profile("panda") is PANDA
     with pytest.raises(UnknownRobot, match="unknown robot 'ur5'; the profiles are: lwr, panda, fr3"):
         robot_profile("ur5")
+
+
+def test_an_arm_family_is_taught_from_its_own_variant_of_a_demonstration(tmp_path):
+    from ktdsl.robot.manager.teaching import demo_for
+
+    shared = tmp_path / "coffee.demo"
+    shared.write_text("say done\n")
+    assert demo_for(shared, PANDA) == shared
+    (tmp_path / "coffee.franka.demo").write_text("say done\n")
+    assert demo_for(shared, PANDA) == tmp_path / "coffee.franka.demo"
+    assert demo_for(shared, LWR) == shared
