@@ -24,7 +24,7 @@ RobotOption = Annotated[
     str | None,
     typer.Option(
         "--robot",
-        help="The arm: a profile of `kt robots` [default: the task file's robot line, else lwr].",
+        help="The arm, a profile of `kt robots` (default: the task file's robot line, else lwr).",
         callback=_known_robot,
         show_default=False,
     ),
