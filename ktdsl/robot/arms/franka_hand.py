@@ -22,6 +22,9 @@ FRANKA_HAND_FORCE = 70.0
 TCP_OFFSET = 0.1034
 """m from the hand's frame to the centre of the fingertip pads along its z axis (Franka's ``panda_hand_tcp``)."""
 FINGER_RANGE = (0.0, FRANKA_HAND_STROKE / 2)
+FINGER_ARMATURE = 0.1
+"""kg, each finger's reflected drive inertia. With the bare 15 g fingers (and lwr4.xml's 0.01) the fingers
+chatter by 5 mm on the bottle's wall when the pads sit across two of its boxes, and the bottle slips out."""
 READY_Q = np.array([0.0, 0.062, 0.0, -1.8663, 0.0, 1.9283, -np.pi / 4])
 """rad: the TCP where lwr4.xml's home pose puts it (0.58 m in front of the base, 0.38 m up, pointing down),
 with joints 1, 3 and 5 at zero (solved once by IK on the Panda; the FR3 has the same kinematics)."""
@@ -56,7 +59,7 @@ def finish_franka(spec: mujoco.MjSpec, profile: RobotProfile, hand: str, pads: d
     for finger in (left, right):
         joint = spec.joint(finger)
         joint.range = list(FINGER_RANGE)
-        joint.damping, joint.armature, joint.frictionloss = [100.0, 0.0, 0.0], 0.01, 0.0
+        joint.damping, joint.armature, joint.frictionloss = [100.0, 0.0, 0.0], FINGER_ARMATURE, 0.0
         joint.solref_limit = [0.004, 1.0]
         joint.actfrcrange = [0.0, 0.0]
     # The hand's fingers slide along its y axis; the TCP's x axis is the closing direction (as in lwr4.xml).
