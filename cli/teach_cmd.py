@@ -10,11 +10,26 @@ import typer
 
 from cli.console import fail, note, stderr, stdout
 from cli.media_options import SnapshotsOption, VideoOption, WMSvgOption, media_probe
+from cli.robots.option import RobotOption
 from cli.run_cmd import PosesOption
 from ktdsl.errors import KtError
 
 if TYPE_CHECKING:
     from ktdsl.robot.manager.teaching import TeachReport
+
+
+def default_demo(file: Path, default: Path, robot: str | None) -> Path:
+    """FILE's own demonstration, or its variant for the chosen arm's family (``coffee.franka.demo``)."""
+    from ktdsl.grammar.checker import load_valid_program
+    from ktdsl.robot.manager.teaching import chosen_robot, demo_for
+
+    try:
+        chosen = demo_for(default, chosen_robot(load_valid_program(file), robot))
+    except KtError as error:
+        raise fail(error) from None
+    if chosen != default:
+        note(f"teaching from {chosen}, this arm's variant of {default.name}")
+    return chosen
 
 
 def teach(
@@ -55,6 +70,7 @@ def teach(
     duration: Annotated[
         float | None, typer.Option(help="With --connect: stop recording after this many s (else `stop` or Ctrl-C).")
     ] = None,
+    robot: RobotOption = None,
 ) -> None:
     """Teach FILE from one demonstration, then write what was learned back into it (see `git diff`).
 
@@ -86,7 +102,7 @@ def teach(
         default = file.with_suffix(".demo")
         if not default.exists():
             raise fail(KtError(f"no demonstration given and {default} does not exist; use --demo or --replay"))
-        demo = default
+        demo = default_demo(file, default, robot)
 
     def progress(line: str) -> None:
         if not quiet and (" segment " in line or " announce " in line or " heard " in line):
@@ -101,7 +117,7 @@ def teach(
         with view or nullcontext(), \
                 media_probe(f"{file.name} teaching", True, video, snapshots, None, wm_svg) as probe:
             report = teach_task(file, demo=demo, replay=replay, seed=seed, out=out, reuse=not fresh, library=library,
-                                on_progress=progress, record=record, force=force, on_note=note,
+                                on_progress=progress, record=record, force=force, on_note=note, robot=robot,
                                 on_step=each_step(view.on_step if view is not None else None,
                                                   None if probe is None else probe.on_step))
     except DemonstrationRejected as rejected:
