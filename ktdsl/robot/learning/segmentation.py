@@ -28,6 +28,16 @@ merges backwards, a segment closed at a crossing is held back until the one afte
 late. Each merge, and each pass of the hand right through another object's sphere without
 stopping (a segment the robot will then learn in that object's frame), is noted in :attr:`Segmenter.notes`.
 
+Setting a carried object back down is learned where it was picked up. At an ``open`` while holding
+an object, the stretch of the running segment at its end during which the object's pickup pose (its
+pose at the last ``close``) is the nearest of the spheres holding the TCP, with the object's own
+radius, is cut off as a near-object segment aimed at the held object, in the frame of that pickup
+pose; the robot refers it to where it picked the object up (``SimRobotManager``). Otherwise the
+put-back would be learned in the frame of whatever sphere the return ends in (the cup's, whose
+sphere holds the bottle's place), and on another placement the bottle would be set down where it
+stood relative to the cup. A release away from the pickup place (a tea bag dropped into the cup)
+is not cut.
+
 An object missing from a sample (occluded) keeps its last perceived pose.
 """
 
@@ -109,6 +119,10 @@ class Segmenter:
         """The sphere the running segment began by entering (None if it began at a command or outside)."""
         self._passing: tuple[str, float, float] | None = None
         """A near-object segment that may turn out to have been passed through: its object, start and end."""
+        self._at_close: dict[str, np.ndarray] = {}
+        """Every object's pose at the last ``close``: the held one's is where it was picked up."""
+        self._carried: str | None = None
+        """The object held since the last ``close`` (the last one perceived between the fingers)."""
 
     @property
     def region(self) -> str | None:
@@ -134,6 +148,8 @@ class Segmenter:
         if held is not None and held not in self._objects:
             names = ", ".join(sorted(self._objects))
             raise RobotError(f"Held object '{held}' is not perceived. Available names: {names}")
+        if held is not None:
+            self._carried = held
         inside, nearest = self._spheres_holding(pose[:3], held)
         closed: list[Segment] = []
         self._append(t, pose)
@@ -161,7 +177,10 @@ class Segmenter:
         if command not in GRIPPER_COMMANDS:
             raise RobotError(f"Unknown gripper command '{command}'. Valid commands: {', '.join(GRIPPER_COMMANDS)}")
         self._check_time(t, sample=False)
-        closed = self._close_or_merge()
+        closed = self._put_back() if command == "open" else []
+        closed.extend(self._close_or_merge())
+        self._at_close = {name: pose.copy() for name, pose in self._objects.items()} if command == "close" else {}
+        self._carried = None
         target = self._nearest or "world"
         primitive = Primitive(head=_placeholder(SegmentKind.GRIPPER, command), motion="gripper", command=command)
         closed.append(Segment(SegmentKind.GRIPPER, target, float(t), float(t), primitive))
@@ -259,6 +278,37 @@ class Segmenter:
         self._times, self._poses = [], []
         self._entered, self._passing = None, None
         return closed
+
+    def _put_back(self) -> list[Segment]:
+        """At an ``open``: cut off the running segment's end at the carried object's pickup place (see the
+        module docstring) and return what that closed, or nothing if the release is elsewhere."""
+        held = self._carried
+        pickup = self._at_close.get(held) if held is not None else None
+        if held is None or pickup is None or len(self._times) < 2:
+            return []
+        centres = {**self._objects, held: pickup}
+        start = len(self._times)
+        while start > 0 and self.spheres.holding(self._poses[start - 1][:3], centres)[1] == held:
+            start -= 1
+        if start == len(self._times):
+            return []
+        times, poses = self._times, self._poses
+        if start > 0 and not self._long_enough_span(times[: start + 1]):
+            start = 0  # too little before the put-back to learn: the whole running segment is the put-back
+        if not self._long_enough_span(times[start:]):
+            return []
+        closed = self._release_pending()
+        if start > 0:
+            # The sample at the cut ends the one segment and starts the other, as at a sphere crossing.
+            self._times, self._poses = times[: start + 1], poses[: start + 1]
+            closed.append(self._learn(self._cut(foa_target="world")))
+        put_back = _Cut(times[start:], poses[start:], SegmentKind.NOA, held, pickup.copy(), held, None)
+        closed.append(self._learn(put_back))
+        self._times, self._poses = [], []
+        return closed
+
+    def _long_enough_span(self, times: list[float]) -> bool:
+        return len(times) >= self.min_samples and times[-1] - times[0] >= self.min_segment
 
     def _reopen_pending(self) -> None:
         pending, self._pending = self._pending, None

@@ -185,7 +185,8 @@ class SimRobotManager:
         if frame != "world" and primitive.motion == "dmp":
             # A near-object motion aims where its object was when it began: a finger that brushes the jar
             # on the way in would otherwise push it, move the goal with it, and chase it across the table.
-            latched = self._perceived_pose(frame)
+            # One framed on the object in the hand (setting it back down) aims where it was picked up.
+            latched = self._resting_frame_pose(frame) if frame == self._held else self._perceived_pose(frame)
             frame_pose = lambda: latched  # noqa: E731
         elif frame != "world":
             frame_pose = lambda: self._perceived_pose(frame)  # noqa: E731
@@ -278,8 +279,7 @@ class SimRobotManager:
         """
         if name in self._away:
             # Chasing an object in the person's hand would be unsafe; where it stood is what the motion knew.
-            raw = self._resting_pose[name]
-            return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
+            return self._resting_frame_pose(name)
         pose = self.perception.pose(name)
         cached = self._goal_frame_poses.get(name)
         if cached is not None and cached[0] is pose:
@@ -289,6 +289,11 @@ class SimRobotManager:
             raw = reach_pose(raw, self.arm_model.base_pose.translation)
         self._goal_frame_poses[name] = (pose, raw)
         return raw
+
+    def _resting_frame_pose(self, name: str) -> np.ndarray:
+        """The goal-frame pose of ``name`` where it was last seen at rest (for the held one: its pickup place)."""
+        raw = self._resting_pose[name]
+        return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
 
     def _held_quat(self) -> np.ndarray | None:
         return None if self._held is None else self.perception.pose(self._held).quat

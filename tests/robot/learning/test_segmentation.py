@@ -214,3 +214,46 @@ def test_an_approach_through_one_sphere_into_another_is_noted():
     straight = Segmenter()
     _walk(straight, [(0.2, 0.6, 0.1), (0.2, 0.3, 0.1), (0.2, 0.0, 0.1), (0.2, 0.0, 0.1)], objects)
     assert not any("passed through" in note for note in straight.notes)
+
+
+def _carry(path, release_at, rate=RATE):
+    """Grasp the bottle at 0.5 s, carry it along ``path`` (waypoints at 1 s), open at ``release_at``."""
+    spheres = ProximitySpheres(0.12, {"cup": 0.35, "water": 0.25})
+    segmenter = Segmenter(spheres=spheres)
+    cup, bottle = np.array([0.0, 0.0, 0.1, 1, 0, 0, 0]), np.array([0.25, 0.0, 0.1, 1, 0, 0, 0])
+    t = np.arange(0.0, release_at + 0.5, 1 / rate)
+    points = np.stack([np.interp(t, np.arange(len(path)), np.array(path)[:, j]) for j in range(3)], axis=1)
+    segments, closed, opened = [], False, False
+    for tk, p in zip(t, points, strict=True):
+        if not closed and tk >= 0.5:
+            segments += segmenter.gripper(tk, "close")
+            closed = True
+        if not opened and tk >= release_at:
+            segments += segmenter.gripper(tk, "open")
+            opened = True
+        held = "water" if closed and not opened else None
+        if held is not None:
+            bottle = np.concatenate([p - (0.0, 0.0, 0.08), bottle[3:]])
+        segments += segmenter.observe(tk, pose(p, DOWN), {"cup": cup, "water": bottle}, held)
+    return segments + segmenter.finish(t[-1])
+
+
+def test_setting_the_bottle_back_down_is_learned_where_it_was_picked_up():
+    # Grasp, carry over the cup, back to where it stood: all of it inside the cup's large sphere.
+    at_bottle, over_cup = (0.25, 0.0, 0.18), (0.0, 0.0, 0.3)
+    segments = _carry([at_bottle, at_bottle, over_cup, over_cup, at_bottle, at_bottle], release_at=5.2)
+    carried = [s for s in segments if 0.5 <= s.start_time and s.end_time <= 5.2 and s.kind is not SegmentKind.GRIPPER]
+    assert [(s.kind, s.target) for s in carried] == [(SegmentKind.NOA, "cup"), (SegmentKind.NOA, "water")]
+    put_back = carried[-1]
+    assert put_back.primitive.frame == "water"
+    assert carried[0].end_time == put_back.start_time
+    # Its goal is the TCP where it let go, in the frame of the bottle's pickup pose: 8 cm over its origin.
+    assert np.allclose(put_back.primitive.goal[:3], (0.0, 0.0, 0.08), atol=1e-3)
+
+
+def test_a_release_away_from_the_pickup_place_is_not_cut():
+    # Drop it over the cup (a tea bag into the cup): the whole carry stays in the cup's frame.
+    at_bottle, over_cup = (0.25, 0.0, 0.18), (0.0, 0.0, 0.3)
+    segments = _carry([at_bottle, at_bottle, over_cup, over_cup], release_at=3.2)
+    carried = [s for s in segments if 0.5 <= s.start_time and s.end_time <= 3.2 and s.kind is not SegmentKind.GRIPPER]
+    assert [(s.kind, s.target) for s in carried] == [(SegmentKind.NOA, "cup")]
