@@ -17,7 +17,7 @@ def teach(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to teach; the learned part is written into it.")],
     demo: Annotated[
         Path | None,
-        typer.Option(help="Demonstration script for the simulated teacher [default: FILE with .demo, if it exists]."),
+        typer.Option(help="Demonstration script for the simulated teacher (default: FILE with .demo, if it exists)."),
     ] = None,
     replay: Annotated[
         Path | None, typer.Option(help="Teach from a recorded demonstration (.csv or .npz; see docs/recording.md).")

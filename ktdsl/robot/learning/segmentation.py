@@ -29,10 +29,13 @@ late. Each merge, and each pass of the hand right through another object's spher
 stopping (a segment the robot will then learn in that object's frame), is noted in :attr:`Segmenter.notes`.
 
 Setting a carried object back down is learned where it was picked up. At an ``open`` while holding
-an object, the stretch of the running segment at its end during which the object's pickup pose (its
-pose at the last ``close``) is the nearest of the spheres holding the TCP, with the object's own
-radius, is cut off as a near-object segment aimed at the held object, in the frame of that pickup
-pose; the robot refers it to where it picked the object up (``SimRobotManager``). Otherwise the
+an object whose pickup pose (its pose at the last ``close``), taken as a sphere of the object's own
+radius, is the nearest of the spheres holding the TCP, the way back is cut off the running segment:
+from the last sample before that stretch at which the hand had stopped (slower than ``PASS_SPEED``:
+the pour done, the bottle upright) to the ``open``. It becomes a near-object segment aimed at the
+held object, in the frame of its pickup pose; the robot refers it to where it picked the object up
+(``SimRobotManager``). Cut where the pickup sphere is entered instead, the work before it would end
+low beside the cup, at a pose learned in the cup's frame, and knock the cup over on some placements. Otherwise the
 put-back would be learned in the frame of whatever sphere the return ends in (the cup's, whose
 sphere holds the bottle's place), and on another placement the bottle would be set down where it
 stood relative to the cup. A release away from the pickup place (a tea bag dropped into the cup)
@@ -292,6 +295,10 @@ class Segmenter:
             start -= 1
         if start == len(self._times):
             return []
+        # The way back starts where the hand last stopped before it (the pour over, the jar upright): the
+        # whole return is then aimed at the pickup place, and the work before it stays in its own frame.
+        while start > 0 and self._speed(start - 1) >= PASS_SPEED:
+            start -= 1
         times, poses = self._times, self._poses
         if start > 0 and not self._long_enough_span(times[: start + 1]):
             start = 0  # too little before the put-back to learn: the whole running segment is the put-back
@@ -306,6 +313,11 @@ class Segmenter:
         closed.append(self._learn(put_back))
         self._times, self._poses = [], []
         return closed
+
+    def _speed(self, i: int) -> float:
+        """TCP speed, m/s, from buffered sample ``i`` to the next."""
+        step = float(np.linalg.norm(self._poses[i + 1][:3] - self._poses[i][:3]))
+        return step / max(self._times[i + 1] - self._times[i], 1e-9)
 
     def _long_enough_span(self, times: list[float]) -> bool:
         return len(times) >= self.min_samples and times[-1] - times[0] >= self.min_segment

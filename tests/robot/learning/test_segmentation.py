@@ -247,6 +247,8 @@ def test_setting_the_bottle_back_down_is_learned_where_it_was_picked_up():
     put_back = carried[-1]
     assert put_back.primitive.frame == "water"
     assert carried[0].end_time == put_back.start_time
+    # The way back starts where the hand stopped over the cup (3 s), not where it enters the bottle's sphere.
+    assert put_back.start_time == pytest.approx(3.0, abs=1.5 / RATE)
     # Its goal is the TCP where it let go, in the frame of the bottle's pickup pose: 8 cm over its origin.
     assert np.allclose(put_back.primitive.goal[:3], (0.0, 0.0, 0.08), atol=1e-3)
 
