@@ -27,7 +27,13 @@ def teach(
         typer.Option(help="Save the simulated demonstration as a recording (.csv or .npz) for --replay."),
     ] = None,
     seed: Annotated[int, typer.Option(help="Fixes object placement and the teacher's variability.")] = 0,
-    out: Annotated[Path | None, typer.Option(help="Write the taught file here instead of into FILE.")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            help="Write the taught file here instead of into FILE (its scene and include paths are kept as "
+            "written, so they resolve from the new place)."
+        ),
+    ] = None,
     library: Annotated[
         Path | None, typer.Option(help="An included file to learn into, so other tasks re-use the skills.")
     ] = None,
