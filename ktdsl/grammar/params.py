@@ -33,6 +33,13 @@ class Params(BaseModel):
         0.3, ge=0, description="Motion segments shorter than this are merged into a neighbour, s (ours)."
     )
     perception_rate: float = Field(30.0, gt=0, description="Object pose updates per second, Hz.")
+    pickup_put_back: float = Field(
+        0.0,
+        ge=0,
+        le=1,
+        description="1: the way back before an open near a carried object's pickup place is learned in the frame "
+        "of that place; 0: in the frame of the sphere it lies in (ours).",
+    )
 
     @classmethod
     def names(cls) -> list[str]:

@@ -28,18 +28,19 @@ merges backwards, a segment closed at a crossing is held back until the one afte
 late. Each merge, and each pass of the hand right through another object's sphere without
 stopping (a segment the robot will then learn in that object's frame), is noted in :attr:`Segmenter.notes`.
 
-Setting a carried object back down is learned where it was picked up. At an ``open`` while holding
-an object whose pickup pose (its pose at the last ``close``), taken as a sphere of the object's own
-radius, is the nearest of the spheres holding the TCP, the way back is cut off the running segment:
-from the last sample before that stretch at which the hand had stopped (slower than ``PASS_SPEED``:
-the pour done, the bottle upright) to the ``open``. It becomes a near-object segment aimed at the
-held object, in the frame of its pickup pose; the robot refers it to where it picked the object up
-(``SimRobotManager``). Cut where the pickup sphere is entered instead, the work before it would end
-low beside the cup, at a pose learned in the cup's frame, and knock the cup over on some placements. Otherwise the
-put-back would be learned in the frame of whatever sphere the return ends in (the cup's, whose
-sphere holds the bottle's place), and on another placement the bottle would be set down where it
-stood relative to the cup. A release away from the pickup place (a tea bag dropped into the cup)
-is not cut.
+With ``Params.pickup_put_back`` (off by default: on coffee.demo it knocks the cup over on some
+placements, see docs/results/frame_rule), setting a carried object back down is learned where it
+was picked up. At an ``open`` while holding an object whose pickup pose (its pose at the last
+``close``), taken as a sphere of the object's own radius, is the nearest of the spheres holding the
+TCP, the way back is cut off the running segment: from the last sample before that stretch at which
+the hand had stopped (slower than ``PASS_SPEED``: the pour done, the bottle upright) to the ``open``.
+It becomes a near-object segment aimed at the held object, in the frame of its pickup pose; the
+robot refers it to where it picked the object up (``SimRobotManager``). Without it the put-back is
+learned in the frame of whatever sphere the return ends in (the cup's, whose sphere holds the
+bottle's place), and on another placement the bottle is set down where it stood relative to the
+cup. Cut where the pickup sphere is entered instead of at the last stop, the work before it would
+end low beside the cup, at a pose learned in the cup's frame. A release away from the pickup place
+(a tea bag dropped into the cup) is not cut.
 
 An object missing from a sample (occluded) keeps its last perceived pose.
 """
@@ -180,7 +181,7 @@ class Segmenter:
         if command not in GRIPPER_COMMANDS:
             raise RobotError(f"Unknown gripper command '{command}'. Valid commands: {', '.join(GRIPPER_COMMANDS)}")
         self._check_time(t, sample=False)
-        closed = self._put_back() if command == "open" else []
+        closed = self._put_back() if command == "open" and self.params.pickup_put_back else []
         closed.extend(self._close_or_merge())
         self._at_close = {name: pose.copy() for name, pose in self._objects.items()} if command == "close" else {}
         self._carried = None

@@ -219,7 +219,7 @@ def test_an_approach_through_one_sphere_into_another_is_noted():
 def _carry(path, release_at, rate=RATE):
     """Grasp the bottle at 0.5 s, carry it along ``path`` (waypoints at 1 s), open at ``release_at``."""
     spheres = ProximitySpheres(0.12, {"cup": 0.35, "water": 0.25})
-    segmenter = Segmenter(spheres=spheres)
+    segmenter = Segmenter(Params(pickup_put_back=1.0), spheres=spheres)
     cup, bottle = np.array([0.0, 0.0, 0.1, 1, 0, 0, 0]), np.array([0.25, 0.0, 0.1, 1, 0, 0, 0])
     t = np.arange(0.0, release_at + 0.5, 1 / rate)
     points = np.stack([np.interp(t, np.arange(len(path)), np.array(path)[:, j]) for j in range(3)], axis=1)
