@@ -36,7 +36,7 @@ def teach(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to teach; the learned part is written into it.")],
     demo: Annotated[
         Path | None,
-        typer.Option(help="Demonstration script for the simulated teacher [default: FILE with .demo, if it exists]."),
+        typer.Option(help="Demonstration script for the simulated teacher (default: FILE with .demo, if it exists)."),
     ] = None,
     replay: Annotated[
         Path | None, typer.Option(help="Teach from a recorded demonstration (.csv or .npz; see docs/recording.md).")
@@ -46,7 +46,13 @@ def teach(
         typer.Option(help="Save the simulated demonstration as a recording (.csv or .npz) for --replay."),
     ] = None,
     seed: Annotated[int, typer.Option(help="Fixes object placement and the teacher's variability.")] = 0,
-    out: Annotated[Path | None, typer.Option(help="Write the taught file here instead of into FILE.")] = None,
+    out: Annotated[
+        Path | None,
+        typer.Option(
+            help="Write the taught file here instead of into FILE (its scene and include paths are kept as "
+            "written, so they resolve from the new place)."
+        ),
+    ] = None,
     library: Annotated[
         Path | None, typer.Option(help="An included file to learn into, so other tasks re-use the skills.")
     ] = None,

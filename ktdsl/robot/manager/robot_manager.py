@@ -181,7 +181,9 @@ class SimRobotManager:
         frame = primitive.frame
         if frame != "world" and frame not in self.world.objects:
             raise RobotError(f"primitive {name} is in the frame of {frame!r}; objects: {', '.join(self.world.objects)}")
-        frame_pose = frame_pose_source(primitive, self._perceived_pose)
+        # One framed on the object in the hand (setting it back down) aims where it was picked up.
+        aim = self._aim_pose if primitive.motion == "dmp" else self._perceived_pose
+        frame_pose = frame_pose_source(primitive, aim)
         self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed)
         self._motion = name
 
@@ -271,8 +273,7 @@ class SimRobotManager:
         """
         if name in self._away:
             # Chasing an object in the person's hand would be unsafe; where it stood is what the motion knew.
-            raw = self._resting_pose[name]
-            return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
+            return self._resting_frame_pose(name)
         pose = self.perception.pose(name)
         cached = self._goal_frame_poses.get(name)
         if cached is not None and cached[0] is pose:
@@ -282,6 +283,15 @@ class SimRobotManager:
             raw = reach_pose(raw, self.arm_model.base_pose.translation)
         self._goal_frame_poses[name] = (pose, raw)
         return raw
+
+    def _aim_pose(self, name: str) -> np.ndarray:
+        """Where a near-object motion framed on ``name`` aims: the held object's pickup place, else as perceived."""
+        return self._resting_frame_pose(name) if name == self._held else self._perceived_pose(name)
+
+    def _resting_frame_pose(self, name: str) -> np.ndarray:
+        """The goal-frame pose of ``name`` where it was last seen at rest (for the held one: its pickup place)."""
+        raw = self._resting_pose[name]
+        return reach_pose(raw, self.arm_model.base_pose.translation) if name in self.reach_frames else raw
 
     def _held_quat(self) -> np.ndarray | None:
         return None if self._held is None else self.perception.pose(self._held).quat
