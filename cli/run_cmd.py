@@ -53,6 +53,10 @@ def run(
     force: Annotated[
         bool, typer.Option("--force", help="With --demo: store a teaching round even if it fails its expects.")
     ] = False,
+    faults: Annotated[
+        str | None,
+        typer.Option(help="What goes wrong: a fault file, or fault lines separated by ';' (docs/demo-format.md)."),
+    ] = None,
 ) -> None:
     """Run FILE in simulation. Speech lines on stdin: teach, done, open, close, stop, repeat, an object name.
 
@@ -64,10 +68,15 @@ def run(
     from cli.terminal.typed_speech import TypedSpeech
     from ktdsl.robot.manager.execution import TeachingRefused, run_task
     from ktdsl.robot.manager.session import each_step
+    from ktdsl.robot.people.fault_script import load_faults
     from ktdsl.robot.people.speech_input import SpeechSchedule, parse_lines
 
     if speed <= 0:
         raise typer.BadParameter("--speed must be positive")
+    try:
+        injected = load_faults(faults) if faults is not None else ()
+    except KtError as error:
+        raise fail(error) from None
     interactive = sys.stdin is not None and sys.stdin.isatty()
     # The view redraws in place, so only on a terminal; piped output keeps one line per event.
     viewing = live is not LiveMode.off and output is RunFormat.text and stdout.is_terminal
@@ -96,7 +105,7 @@ def run(
                 media_probe(f"{file.name} seed {seed}", False, video, snapshots, plot, wm_svg) as probe:
             report = run_task(file, seed=seed, speech=schedule, speed=speed, realtime=interactive, max_time=max_time,
                               on_announce=said, scenario=scenario, demo=demo, library=library, force=force,
-                              on_note=note,
+                              on_note=note, faults=injected,
                               on_step=each_step(view.on_step if view is not None else None,
                                                 None if probe is None else probe.on_step))
     except TeachingRefused as refused:
@@ -110,6 +119,8 @@ def run(
     for problem in report.diagnostics:
         if problem.kind == "supervisor":
             stderr.print(f"warning: {problem.render()}")
+    if report.stalled is not None:
+        stderr.print(f"stopped: {report.stalled}")
     for taught in report.rounds:
         if taught.forced:
             failed = "; ".join(f"{v.name}: {v.detail}" for v in taught.verdicts if not v.passed)
@@ -128,6 +139,10 @@ def run(
             if not verdict.passed:
                 stdout.print(f"        likely cause: {cause.render() if cause else 'nothing recorded explains it'}")
         stdout.print("  order: " + ", ".join(report.order))
+        if report.limits is not None:
+            stdout.print(f"  limits: {report.limits.render()}")
+        for injected_fault in report.faults:
+            stdout.print(f"  fault {injected_fault.time:7.2f} s: {injected_fault.text}")
         if report.teaching_time:
             rounds = report.teaching_rounds
             spans = "" if len(rounds) < 2 else " in " + ", ".join(f"{a:.1f}-{b:.1f} s" for a, b in rounds)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import typer
 
+from cli.bench.faults import bench_faults
 from cli.bench.paper import bench_paper
 from cli.bench.parse import bench_parse
 from cli.bench.perf import bench_perf
@@ -20,3 +21,4 @@ app.command("paper")(bench_paper)
 app.command("sweep")(bench_sweep)
 app.command("perf")(bench_perf)
 app.command("soak")(bench_soak)
+app.command("faults")(bench_faults)

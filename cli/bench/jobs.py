@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Hashable, Sequence
 from typing import Annotated
 
 import typer
@@ -10,7 +10,7 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 
 from cli.console import stderr
 from ktdsl.bench.runner import Backend, Workers, run_jobs
-from ktdsl.bench.trials import Job
+from ktdsl.bench.trials import Job, run_job
 
 JobsOption = Annotated[
     int, typer.Option(min=1, help="Worker processes, or a local Ray instance's CPUs; results are the same for any.")
@@ -35,8 +35,9 @@ def workers_of(jobs: int, backend: Backend, address: str | None, ship_code: bool
     return Workers(jobs, backend, address, ship_code)
 
 
-def run_counted(planned: Sequence[Job], workers: Workers) -> dict[Job, dict]:
-    """Run ``planned`` with a progress bar on stderr that advances as each job returns."""
+def run_counted(planned: Sequence[Job], workers: Workers,
+                work: Callable[[Hashable], dict] = run_job) -> dict[Job, dict]:
+    """Run ``planned`` with a progress bar on stderr that advances as each job returns (``work`` measures one)."""
     where = f"{workers.jobs} worker(s)" if workers.backend is Backend.local else (
         f"Ray at {workers.address}" if workers.address else f"local Ray, {workers.jobs} CPU(s)")
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -46,4 +47,4 @@ def run_counted(planned: Sequence[Job], workers: Workers) -> dict[Job, dict]:
         def finished(job: Job) -> None:
             progress.update(bar, advance=1, description=f"trial {job.trial} {job.unit} done")
 
-        return run_jobs(planned, workers, finished)
+        return run_jobs(planned, workers, finished, work)

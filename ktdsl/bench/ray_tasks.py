@@ -5,7 +5,7 @@ from __future__ import annotations
 import logging
 import os
 import socket
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 
 from ktdsl.bench.trials import REPO, Job, run_job
 from ktdsl.errors import KtError
@@ -22,6 +22,7 @@ def run_on_ray(
     address: str | None,
     on_done: Callable[[Job], None],
     ship_code: bool = False,
+    work: Callable[[Hashable], dict] = run_job,
 ) -> dict[Job, dict]:
     """Each job's measurements, computed by one Ray task per job; ``on_done`` as each task returns.
 
@@ -29,6 +30,7 @@ def run_on_ray(
     only, no dashboard) and shut down afterwards; with one, the cluster there runs the tasks and its
     size decides how many run at once. ``ship_code`` uploads this checkout (code, tasks, scenes,
     scenarios) as the tasks' working directory, so the nodes need only the dependencies installed.
+    ``work`` measures one job (the paper's trials by default).
     """
     # Ray reports usage statistics to its developers unless told not to; a bench run stays offline.
     os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
@@ -57,7 +59,7 @@ def run_on_ray(
         where = "a local Ray instance" if address is None else f"the Ray cluster at {address}"
         raise KtError(f"cannot start or reach {where}: {error}") from None
     try:
-        task = ray.remote(num_cpus=1)(run_job)
+        task = ray.remote(num_cpus=1)(work)
         pending = {task.remote(job): job for job in planned}
         done: dict[Job, dict] = {}
         while pending:

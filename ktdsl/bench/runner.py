@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Hashable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from enum import StrEnum
@@ -36,21 +36,26 @@ def run_jobs(
     planned: Sequence[Job],
     workers: Workers = Workers(),
     on_done: Callable[[Job], None] | None = None,
+    work: Callable[[Hashable], dict] = run_job,
 ) -> dict[Job, dict]:
-    """Each job's measurements; ``on_done`` is called as each one returns, in whatever order they finish."""
+    """Each job's measurements; ``on_done`` is called as each one returns, in whatever order they finish.
+
+    ``work`` measures one job (a module-level function, so worker processes and Ray can ship it); the
+    paper's trials by default, ``kt bench faults`` gives its own.
+    """
     report = on_done if on_done is not None else (lambda job: None)
     if workers.backend is Backend.ray:
         from ktdsl.bench.ray_tasks import run_on_ray
 
-        return run_on_ray(planned, workers.jobs, workers.address, report, workers.ship_code)
+        return run_on_ray(planned, workers.jobs, workers.address, report, workers.ship_code, work)
     done: dict[Job, dict] = {}
     if workers.jobs <= 1:
         for job in planned:
-            done[job] = run_job(job)
+            done[job] = work(job)
             report(job)
         return done
     with ProcessPoolExecutor(max_workers=workers.jobs) as pool:
-        futures = {pool.submit(run_job, job): job for job in planned}
+        futures = {pool.submit(work, job): job for job in planned}
         for future in as_completed(futures):
             job = futures[future]
             done[job] = future.result()

@@ -74,6 +74,10 @@ class Supervisor:
         self._interrupted: WMNode | None = None
         self._waiting: WMNode | None = None
         self._announced: set[int] = set()
+        self.unseen: set[str] = set()
+        """Objects perception has lost (an occlusion): behaviours aimed at them wait until they are seen again."""
+        self._waiting_for: set[str] = set()
+        """Unseen objects the robot has said it waits for."""
         self._effects: dict[int, Condition] = {}
         """The declared post-condition of each subtask taught in this session, before its segments' ``.done``."""
 
@@ -139,10 +143,54 @@ class Supervisor:
                 self._diagnose(now, f"segment {event.segment.kind.value} ignored: not teaching")
         elif isinstance(event, Speech):
             self._speech(event, now)
-        elif isinstance(event, GripperEvent | Percept):
+        elif isinstance(event, Percept):
+            self._percept(event, now)
+        elif isinstance(event, GripperEvent):
             occ = occurrence(event)
             if occ is not None:
                 self._log(now, self.rules.fire(occ))
+
+    def _percept(self, percept: Percept, now: float) -> None:
+        """What perception noticed: the world rules read it; a drop or an occlusion also changes what runs."""
+        if percept.predicate == "occluded":
+            self.unseen.add(percept.subject)
+        elif percept.predicate == "visible":
+            self.unseen.discard(percept.subject)
+            if percept.subject in self._waiting_for:
+                self._waiting_for.discard(percept.subject)
+                self._say(now, f"I see {percept.subject} again")
+        dropped = percept.predicate == "dropped"
+        held = [node for node in self.wm if dropped and node.parent is not None and node is not self.wm.task
+                and node.kind is not NodeKind.SEGMENT and self.wm.alive[node.id]
+                and self.wm.accomplished[node.id] and self.wm.post_holds(node)]
+        occ = occurrence(percept)
+        if occ is not None:
+            self._log(now, self.rules.fire(occ))
+        if not dropped:
+            return
+        # The world undid what these subtasks did (the bottle they took fell): they run again, and the
+        # subtasks after them start over, since what they did with the object is lost with it.
+        undone = [node for node in held if not self.wm.post_holds(node) and node.parent is not None
+                  and not self.wm.accomplished[node.parent.id]]
+        for node in undone:
+            self.wm.reallocate(node)
+            assert node.parent is not None
+            for sibling in node.parent.children:
+                if sibling is not node and not self.wm.accomplished[sibling.id]:
+                    self.wm.restart(sibling)
+        self.running.clear()
+        self._handed_over = True  # who does what changed: every behaviour is re-read at once
+        again = f": {', '.join(n.text for n in undone)} again" if undone else ""
+        self._log(now, [f"dropped {percept.subject}; reallocate " + ", ".join(n.text for n in undone)])
+        self._say(now, f"I lost {percept.subject}{again}")
+
+    def _blocked_by(self, node: WMNode) -> str | None:
+        """The unseen object ``node`` aims at, if any: it waits rather than move towards a stale pose."""
+        frame = node.primitive.frame if node.primitive is not None and node.primitive.motion != "gripper" else None
+        for name in (frame, node.target):
+            if name in self.unseen:
+                return name
+        return None
 
     def _allocate_segment(self, segment: Segment, now: float) -> None:
         """Algorithm 1: the most emphasized enabled open subtask takes ``segment``; WM and LTM updated at once."""
@@ -241,6 +289,15 @@ class Supervisor:
                 self._set_control(ControlMode.HOLD)
                 self._say(now, f"I need help: teach me {winner.text}")
                 return
+            unseen = self._blocked_by(winner) if self.unseen else None
+            if unseen is not None:
+                if current is not None:
+                    del self.running[res]
+                    self._log(now, [f"release {current.text}: {unseen} unseen"])
+                if unseen not in self._waiting_for:
+                    self._waiting_for.add(unseen)
+                    self._say(now, f"waiting for {unseen}: I cannot see it")
+                continue
             if winner is current:
                 continue
             self._set_control(ControlMode.EXECUTE)

@@ -391,6 +391,30 @@ class WorkingMemory:
             self.state.clear(seg.post.text)
         return segments
 
+    def post_holds(self, node: WMNode) -> bool:
+        """Whether ``node``'s post-condition holds on the state variables now (not as last monitored)."""
+        return _holds(node.post, self.state.values)
+
+    def reallocate(self, subtask: WMNode) -> None:
+        """A subtask whose effect was undone (the object it took was dropped): expand it afresh from the LTM.
+
+        Accomplishment is otherwise kept for good (Sect. 3.2); here the world took it back, so the subtask
+        is un-accomplished, its segments allocated anew with their ``.done`` cleared, and it runs again.
+        """
+        self._deallocate_children(subtask)
+        i = subtask.id
+        self.accomplished[i] = False
+        self.obs_post[i] = False
+        self.next_check[i] = 0.0
+        for child in self.ltm.resolve(subtask.instance).children:
+            self.allocate(child.behaviour, child.releaser, subtask, child.weight)
+        stack = list(subtask.children)
+        while stack:
+            node = stack.pop()
+            if node.kind is NodeKind.SEGMENT:
+                self.state.clear(node.post.text)
+            stack.extend(node.children)
+
     def segment_completed(self, node: WMNode) -> None:
         """Re-read, at the next update, ``node`` and the behaviours chained to it by their releaser.
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
@@ -12,13 +12,17 @@ from ktdsl.file_lock import exclusive_writer
 from ktdsl.grammar.checker import load_valid_program
 from ktdsl.grammar.model import Expect, Primitive, Schema, Statement
 from ktdsl.grammar.program import Program
+from ktdsl.robot.judging.limits import LimitReport, LimitWatch
 from ktdsl.robot.judging.success import SuccessJudge, Verdict
 from ktdsl.robot.manager.diagnosis import Cause, RunRecorder, most_likely_cause
+from ktdsl.robot.manager.progress import ProgressWatch
 from ktdsl.robot.manager.robot_manager import Announcement
 from ktdsl.robot.manager.session import Session
 from ktdsl.robot.manager.teaching import learned_region, learned_target, write_back
 from ktdsl.robot.people.coworker import SimulatedCoworker, with_coworker_hand
 from ktdsl.robot.people.demo_script import load_script, parse_script
+from ktdsl.robot.people.fault_injector import FaultInjector, Injected
+from ktdsl.robot.people.fault_script import FaultLine, load_scenario
 from ktdsl.robot.people.speech_input import SpeechProblem, SpeechSchedule
 from ktdsl.robot.people.teacher import SimulatedTeacher
 from ktdsl.robot.sim.world import build_world
@@ -99,6 +103,12 @@ class RunReport:
     """For each verdict, its most likely cause (None for a passed one, or when nothing recorded explains it)."""
     rounds: tuple[TeachingRound, ...] = ()
     """Each incremental-teaching round's demonstration, judged on its subtasks' objects."""
+    stalled: str | None = None
+    """Why the run was stopped early because nothing moved on for 20 sim s (see progress.py), if it was."""
+    limits: LimitReport | None = None
+    """The peak torque ratio and the joint range margin over the run."""
+    faults: tuple[Injected, ...] = ()
+    """What the injected faults did, in time order."""
 
     @property
     def teaching_time(self) -> float:
@@ -138,6 +148,9 @@ class RunReport:
             "announcements": [{"time": round(a.time, 3), "text": a.text} for a in self.announcements],
             "diagnostics": [d.to_json() for d in self.diagnostics],
             "speech_problems": [p.render() for p in self.speech_problems],
+            "stalled": self.stalled,
+            "limits": None if self.limits is None else self.limits.to_json(),
+            "faults": [{"time": round(f.time, 3), "text": f.text} for f in self.faults],
         }
 
 
@@ -167,6 +180,7 @@ def run_task(
     stop_when: Callable[[], bool] | None = None,
     force: bool = False,
     on_note: Callable[[str], None] | None = None,
+    faults: Sequence[FaultLine] = (),
 ) -> RunReport:
     """Run the task at ``path`` on a world placed by ``seed``; speech from ``speech``; judge the result.
 
@@ -181,6 +195,8 @@ def run_task(
     the subtasks it taught, nothing knocked over or dropped): a failed one stops the run and raises
     :class:`TeachingRefused`, with nothing written, unless ``force``.
     ``on_note``: told of housekeeping (a stale temporary file of the task file, removed).
+    ``faults``: what goes wrong during the run (``kt run --faults``), besides the scenario's fault lines.
+    A run in which nothing moves on for 20 sim s is stopped and says why (``RunReport.stalled``).
     """
     path = Path(path)
     program = load_valid_program(path).with_params(params or {})
@@ -188,7 +204,8 @@ def run_task(
         raise KtError(f"{path}: has no `task` to run")
     if program.scene is None:
         raise KtError(f"{path}: a `scene` is needed to run in simulation")
-    person = load_script(scenario) if scenario is not None else None
+    person, scripted = load_scenario(scenario) if scenario is not None else (None, ())
+    faults = (*scripted, *faults)
     lesson = load_script(demo) if demo is not None else None
     learned_into = learned_target(program, path, library)
     welds = dict(person.welds) if person is not None else {}
@@ -206,6 +223,10 @@ def run_task(
         helper = SimulatedCoworker(world.model, world.data, parse_script(""), seed=seed)
         base = session.robot.arm.base_pose().translation
         teacher = SimulatedTeacher(world.model, world.data, lesson, seed=seed, base=base, coworker=helper)
+    injector = FaultInjector(world, session.robot.perception, faults, seed=seed,
+                             replies=session.robot.announcements) if faults else None
+    progress = ProgressWatch(session, coworker)
+    limits = LimitWatch(world)
     expectations = [s for s in program.root.statements if isinstance(s, Expect)]
     judge = SuccessJudge(world, expectations)
     schedule = speech if speech is not None else SpeechSchedule()
@@ -233,6 +254,7 @@ def run_task(
         rounds.append(TeachingRound(start, end, subjects, verdicts, forced=force and failed))
 
     def sample(s: Session) -> None:
+        limits.sample()
         judge.sample()
         recorder(s)
         if s.observer.teach_rounds:
@@ -246,13 +268,15 @@ def run_task(
         session.run(
             until=lambda s: s.supervisor.mode is Mode.DONE
             or (stop_when is not None and stop_when())
-            or any(not r.passed and not r.forced for r in rounds),
+            or any(not r.passed and not r.forced for r in rounds)
+            or progress.stalled(),
             max_time=max_time,
             speech=schedule,
             teacher=teacher,
             coworker=coworker,
             realtime=realtime,
             on_step=sample,
+            faults=injector,
         )
         finished = session.now
         judge_round(session)  # a round whose `done` also finished the task ended the loop before its probe ran
@@ -266,12 +290,13 @@ def run_task(
     # Let what is in flight (particles, a released bottle) come to rest before judging.
 
     def settling(s: Session) -> None:
+        limits.sample()
         judge.sample()
         recorder(s)
         if on_step is not None:
             on_step(s)
 
-    session.run(until=lambda s: False, max_time=SETTLE_AFTER, on_step=settling)
+    session.run(until=lambda s: False, max_time=SETTLE_AFTER, on_step=settling, faults=injector)
     recorder.finish(session)
     verdicts = judge.verdicts(held=session.robot.held)
     supervised = [Cause(d.time, "supervisor", None, None, d.message) for d in session.supervisor.diagnostics]
@@ -304,4 +329,7 @@ def run_task(
         diff=diff,
         causes=tuple(most_likely_cause(v, recorder.causes) for v in verdicts),
         rounds=tuple(rounds),
+        stalled=progress.reason,
+        limits=limits.report(),
+        faults=tuple(injector.log) if injector is not None else (),
     )

@@ -34,6 +34,13 @@ from ktdsl.runtime.interface import ControlMode, Event, GripperEvent, Percept, S
 
 LIFTED_HEIGHT = 0.03
 """m above its resting height at which an object that the robot does not hold counts as lifted away."""
+RELATCH_DISTANCE = 0.05
+"""m an object must move from where a near-object motion latched it before the motion's goal follows it.
+
+A finger brushing the jar moves it a centimetre or two, and chasing that would push it further; a
+person moving the cup moves it further than this, and then the DMP's goal moves with it."""
+UNSEEN_AFTER = 0.2
+"""Sim s without a fresh sample of an object before the robot reports it occluded (6 perception samples)."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +107,9 @@ class SimRobotManager:
         self._pending_gripper: _GripperCommand | None = None
         self._gripper_done: str | None = None
         self._held: str | None = None
+        self._carried: str | None = None
+        """The object last seen between the closed fingers, until the gripper opens: a slip drops it."""
+        self._unseen: set[str] = set()
         # Where each object rests when the session starts: one lifted well above it by someone else (the
         # person's hand) is no longer available to the robot (paper Sect. 5.3).
         self._rest_height = {name: float(pose.pos[2]) for name, pose in self.perception.poses.items()}
@@ -117,6 +127,8 @@ class SimRobotManager:
         data = self.world.data
         if self.perception.update(self._held):
             self._held = self._grasped()
+            self._notice_dropped()
+            self._notice_unseen()
             self._notice_lifted()
             if self._segmenter is not None:
                 self._observe_demonstration()
@@ -185,8 +197,7 @@ class SimRobotManager:
         if frame != "world" and primitive.motion == "dmp":
             # A near-object motion aims where its object was when it began: a finger that brushes the jar
             # on the way in would otherwise push it, move the goal with it, and chase it across the table.
-            latched = self._perceived_pose(frame)
-            frame_pose = lambda: latched  # noqa: E731
+            frame_pose = self._latched_pose(frame)
         elif frame != "world":
             frame_pose = lambda: self._perceived_pose(frame)  # noqa: E731
         self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed)
@@ -271,6 +282,43 @@ class SimRobotManager:
             if not lifted:
                 self._resting_pose[name] = np.concatenate([pose.pos, pose.quat])
 
+    def _latched_pose(self, frame: str) -> Callable[[], np.ndarray]:
+        """Where ``frame`` was when the motion began, until it is seen ``RELATCH_DISTANCE`` away from there."""
+        latched = [self._perceived_pose(frame)]
+
+        def pose() -> np.ndarray:
+            seen = self._perceived_pose(frame)
+            if seen is not latched[0] and float(np.linalg.norm(seen[:3] - latched[0][:3])) > RELATCH_DISTANCE:
+                latched[0] = seen
+            return latched[0]
+
+        return pose
+
+    def _notice_dropped(self) -> None:
+        """Report a grasp lost with the gripper still closed (a slip) as a percept, and open the hand to re-grasp."""
+        if self._held is not None:
+            self._carried = self._held
+            return
+        gripper = self.gripper
+        if self._carried is None or gripper.command != "close" or gripper.state is not GripperState.CLOSED \
+                or gripper.holding:
+            return
+        dropped, self._carried = self._carried, None
+        self._events.append(Percept("dropped", dropped))
+        gripper.open()
+
+    def _notice_unseen(self) -> None:
+        """Report an object perception has had no fresh sample of for ``UNSEEN_AFTER`` s, and its return."""
+        now = self.now()
+        for name, pose in self.perception.poses.items():
+            unseen = pose.stale and now - pose.stamp >= UNSEEN_AFTER
+            if unseen and name not in self._unseen:
+                self._unseen.add(name)
+                self._events.append(Percept("occluded", name))
+            elif not pose.stale and name in self._unseen:
+                self._unseen.discard(name)
+                self._events.append(Percept("visible", name))
+
     def _perceived_pose(self, name: str) -> np.ndarray:
         """The pose whose goal frame holds ``name``'s goals: its own, or its reach frame if it is round.
 
@@ -351,6 +399,8 @@ class SimRobotManager:
             self._emit_segments(self._segmenter.gripper(self.now(), command))
         self._pending_gripper = _GripperCommand(name, command, self._near(), self._held)
         self._gripper_done = None
+        if command == "open":
+            self._carried = None
         if command == "close":
             self.gripper.close()
         else:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from ktdsl.grammar.program import Program
 from ktdsl.robot.manager.robot_manager import Announcement, SimRobotManager
 from ktdsl.robot.people.coworker import SimulatedCoworker
+from ktdsl.robot.people.fault_injector import FaultInjector
 from ktdsl.robot.people.speech_input import SpeechSchedule, to_speech
 from ktdsl.robot.people.teacher import SimulatedTeacher
 from ktdsl.robot.sim.world import World
@@ -137,30 +138,40 @@ class Session:
         coworker: SimulatedCoworker | None = None,
         realtime: bool = False,
         on_step: Callable[[Session], None] | None = None,
+        faults: FaultInjector | None = None,
     ) -> None:
-        """Step until ``until(self)`` holds or ``max_time`` sim s have passed (from now)."""
+        """Step until ``until(self)`` holds or ``max_time`` sim s have passed (from now).
+
+        ``faults``: what goes wrong meanwhile; every line the person says passes through its ears.
+        """
         now = self.now
         deadline = now + max_time
         next_tick = now
         wall_start, sim_start = time.monotonic(), now
         steps_per_tick = max(1, round(TICK / self.robot.dt))
         step = 0
+        hear = self.robot.hear if faults is None else lambda said: self.robot.hear(faults.hear(said))
         while now < deadline:
             if speech is not None:
                 for said in speech.due(now):
-                    self.robot.hear(said)
+                    hear(said)
             if teacher is not None:
                 if self.supervisor.mode in (Mode.TEACH, Mode.WAITING_FOR_TEACHING):
                     self.teacher_joined = True
                 if self.teacher_joined and not teacher.done:
                     for utterance in teacher.step(asked=self.supervisor.mode is Mode.WAITING_FOR_TEACHING):
-                        self.robot.hear(to_speech(utterance.text))
+                        hear(to_speech(utterance.text))
                 elif self.teacher_joined:
                     teacher.release()
             if coworker is not None:
                 for utterance in coworker.step():
-                    self.robot.hear(to_speech(utterance.text))
+                    hear(to_speech(utterance.text))
+            if faults is not None:
+                for said in faults.before_step():
+                    hear(said)
             self.robot.step()
+            if faults is not None:
+                faults.after_step()
             now = self.now
             step += 1
             if step % steps_per_tick == 0 or now >= next_tick:

@@ -81,6 +81,8 @@ class Perception:
         self._bodies = {name: world.body_id(name) for name in world.objects}
         self._poses: dict[str, ObjectPose] = {}
         self._held: str | None = None
+        self._hidden: set[str] = set()
+        self._jitter: dict[str, tuple[float, np.random.Generator]] = {}
         self._next = float(world.data.time)
         self._sample(occlusion=False)
 
@@ -106,6 +108,25 @@ class Perception:
             return False
         self._sample(occlusion=True)
         return True
+
+    def hide(self, name: str, hidden: bool) -> None:
+        """An injected occlusion: while hidden, samples keep ``name``'s last pose, flagged stale."""
+        self.pose(name)
+        if hidden:
+            self._hidden.add(name)
+        else:
+            self._hidden.discard(name)
+
+    def jitter(self, name: str, sigma: float, rng: np.random.Generator) -> None:
+        """An injected burst of noise: ``sigma`` m more on each coordinate of ``name``, from ``rng``; 0 ends it.
+
+        Its own generator, so the burst leaves the seeded noise of every other sample as it was.
+        """
+        self.pose(name)
+        if sigma > 0:
+            self._jitter[name] = (sigma, rng)
+        else:
+            self._jitter.pop(name, None)
 
     def pose(self, name: str) -> ObjectPose:
         """The latest belief about ``name``."""
@@ -137,10 +158,13 @@ class Perception:
         occluded = self._rng.random(len(self._bodies)) < self._dropout
         for k, (name, body) in enumerate(self._bodies.items()):
             held = name == self._held
-            if occlusion and occluded[k] and name in self._poses:
+            if (name in self._hidden or (occlusion and occluded[k])) and name in self._poses:
                 self._poses[name] = _replace_flags(self._poses[name], stale=True, held=held)
                 continue
             pos = data.xpos[body] + noise_pos[k]
+            if name in self._jitter:
+                sigma, rng = self._jitter[name]
+                pos = pos + rng.normal(0.0, sigma, 3)
             quat = data.xquat[body].copy()
             if self._rot_noise > 0:
                 delta = np.zeros(4)
