@@ -61,7 +61,7 @@ class Slip:
 
 @dataclass(frozen=True)
 class Shove:
-    """``shove F N [along x y z] at T for D``: a force of F newtons on the hand.
+    """``shove F N [along x y z] at T for D``: a force of F newtons on the hand, for D s.
 
     Without ``along`` it is horizontal, from the robot's base through the TCP (someone bumps the arm outwards).
     """
@@ -124,7 +124,8 @@ def _time(c: _Line, what: str) -> float:
 
 
 def _window(c: _Line) -> tuple[float, float]:
-    c.keyword("from")
+    """``from T for D`` (``at T for D`` reads as well: the issue writes shoves that way)."""
+    c.keyword("from", "at")
     start = _time(c, "a start time in seconds")
     c.keyword("for")
     return start, c.number("a duration in seconds", positive=True)

@@ -1,0 +1,138 @@
+"""Injected faults have their effect in a short seeded run, and the robot recovers as the framework allows.
+
+The pour is the one a real ``kt teach tasks/pour.kt --seed 0`` learned (fixtures/pour_learned.kt),
+written back into a scratch copy, so no test pays for a teaching. At seed 0 (the run starts at
+0.6 s, after the world settles) it reaches for the bottle with foa1 until 2.7 s, closes in with
+noa2 until 7.1 s, grasps, and carries the bottle with foa4 and noa5 from 7.15 s.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ktdsl.grammar.parser import parse_text
+from ktdsl.robot.manager.execution import run_task
+from ktdsl.robot.manager.teaching import write_back
+from ktdsl.robot.people.fault_injector import MISHEARD_WORDS, FaultInjector
+from ktdsl.robot.people.fault_script import parse_faults
+from ktdsl.robot.sim.perception import Perception
+from ktdsl.robot.sim.world import build_world
+from ktdsl.runtime.interface import Speech
+from tests.scratch import copy_bundled
+
+LEARNED = Path(__file__).parent / "fixtures/pour_learned.kt"
+SCENE = Path(__file__).resolve().parents[3] / "scenes/kitchen.xml"
+
+
+@pytest.fixture(scope="module")
+def pour(tmp_path_factory) -> Path:
+    root = copy_bundled(tmp_path_factory.mktemp("faults"))
+    task = root / "tasks/pour.kt"
+    write_back(task, task, parse_text(LEARNED.read_text(), "learned").statements)
+    return task
+
+
+def faults(text: str):
+    return parse_faults(text.replace(";", "\n"), "test.flt")
+
+
+@pytest.mark.slow
+def test_a_push_moves_the_object_and_perception_sees_it(pour: Path) -> None:
+    seen: list[np.ndarray] = []
+    report = run_task(pour, seed=0, max_time=1.5, faults=faults("push cup by 0.05 0.02 0 at 1.0"),
+                      on_step=lambda s: seen.append(s.robot.perception.pose("cup").pos.copy()))
+    shift = seen[-1] - seen[0]
+    assert np.allclose(shift[:2], [0.05, 0.02], atol=0.005)
+    assert [f.text for f in report.faults] == ["push cup by 0.05 0.02 0 m"]
+
+
+@pytest.mark.slow
+def test_a_moved_target_is_followed_by_the_playing_motion(pour: Path) -> None:
+    goals: list[tuple[float, str, np.ndarray]] = []
+
+    def goal(session) -> None:
+        playing = session.robot.motion_goal()
+        if playing is not None:
+            goals.append((session.now, playing[0], playing[1][:3].copy()))
+
+    world = build_world(SCENE, seed=0, arm=False, particles=False)
+    water, cup = world.body_pose("water")[0][:2], world.body_pose("cup")[0][:2]
+    x, y = water + 0.08 * (water - cup) / np.linalg.norm(water - cup)  # 8 cm further from the cup
+    run_task(pour, seed=0, max_time=5.0, faults=faults(f"move water to {x:.4f} {y:.4f} at 5.0"), on_step=goal)
+    before = next(g for t, name, g in reversed(goals) if t < 5.0)
+    after = goals[-1]
+    assert after[1].startswith("noa")  # the near-object DMP, whose goal was latched when it began
+    assert np.linalg.norm(after[2][:2] - before[:2]) > 0.05
+
+
+@pytest.mark.slow
+def test_a_slip_drops_the_bottle_and_take_is_allocated_again(pour: Path) -> None:
+    traces: list[list[str]] = []
+    report = run_task(pour, seed=0, max_time=10.0, faults=faults("slip at 9.0"),
+                      on_step=lambda s: traces.append(s.supervisor.trace) if not traces else None)
+    assert any(f.text == "slip: water falls from the gripper" for f in report.faults)
+    assert "I lost water: take(water) again" in [a.text for a in report.announcements]
+    trace = traces[0]
+    dropped = next(i for i, line in enumerate(trace) if "dropped water; reallocate take(water)" in line)
+    assert any(line.split()[1:3] == ["dispatch", "foa1(water)"] for line in trace[dropped:])
+
+
+@pytest.mark.slow
+def test_an_occluded_target_makes_the_robot_say_it_waits_then_the_run_stops_without_progress(pour: Path) -> None:
+    report = run_task(pour, seed=0, max_time=40.0, faults=faults("occlude water from 1.0 for 60"))
+    said = [(round(a.time, 1), a.text) for a in report.announcements]
+    assert said[0][1] == "waiting for water: I cannot see it" and said[0][0] < 1.5
+    assert report.stalled is not None and report.stalled.startswith("no progress for 20 s: waiting for water")
+    assert not report.success and 20.0 < report.sim_time_s < 22.0
+    assert report.limits is not None and report.limits.peak_torque_ratio < 1.0
+
+
+@pytest.mark.slow
+def test_a_shove_pushes_the_hand_aside_while_it_lasts(pour: Path) -> None:
+    def tcp_y(fault_lines: str) -> tuple[np.ndarray, np.ndarray]:
+        times, ys = [], []
+
+        def probe(session) -> None:
+            times.append(session.now)
+            ys.append(session.robot.tcp_pose()[1])
+
+        run_task(pour, seed=0, max_time=2.0, faults=faults(fault_lines), on_step=probe)
+        return np.asarray(times), np.asarray(ys)
+
+    times, calm = tcp_y("")
+    _, shoved = tcp_y("shove 40 N along 0 1 0 at 1.0 for 0.8")
+    deflection = shoved - calm
+    assert np.all(deflection[times < 1.0] == 0.0)
+    assert deflection[(times > 1.2) & (times < 1.8)].min() > 0.003  # pushed along +y against the impedance
+
+
+def test_noise_and_occlusion_change_only_what_perception_reports() -> None:
+    world = build_world(SCENE, seed=0, arm=False)
+    perception = Perception(world, rate=1000.0)
+    truth = world.body_pose("cup")[0]
+    perception.jitter("cup", 0.02, np.random.default_rng(0))
+    world.data.time += 0.001
+    perception.update()
+    assert 0.005 < np.linalg.norm(perception.pose("cup").pos - truth) < 0.1
+    assert np.allclose(perception.pose("water").pos, world.body_pose("water")[0])
+    perception.jitter("cup", 0.0, np.random.default_rng(0))
+    perception.hide("water", True)
+    world.data.time += 0.001
+    perception.update()
+    assert perception.pose("water").stale and not perception.pose("cup").stale
+
+
+def test_mishearing_is_seeded_and_never_another_command() -> None:
+    world = build_world(SCENE, seed=0)
+    perception = Perception(world)
+    said = Speech("stop", ("stop",))
+    always = FaultInjector(world, perception, faults("mishear 1"), seed=3)
+    never = FaultInjector(world, perception, faults("mishear 0"), seed=3)
+    heard = [always.hear(said).text for _ in range(8)]
+    assert all(word in MISHEARD_WORDS for word in heard)
+    again = FaultInjector(world, perception, faults("mishear 1"), seed=3)
+    assert [again.hear(said).text for _ in range(8)] == heard
+    assert never.hear(said) is said
