@@ -28,6 +28,9 @@ def bench_faults(
     output: Annotated[FaultsFormat, typer.Option("--format", help="md tables, or one JSON object.")] = FaultsFormat.md,
     out: Annotated[Path | None, typer.Option(help="Also write each table as NAME.md and NAME.json here.")] = None,
     only: Annotated[str | None, typer.Option(help="Comma-separated tasks: pour, coffee.")] = None,
+    cache: Annotated[
+        Path | None, typer.Option(help="Keep each finished job here and re-use it (resume, or add trials later).")
+    ] = None,
     backend: BackendOption = Backend.local,
     address: AddressOption = None,
     ship_code: ShipCodeOption = False,
@@ -39,7 +42,7 @@ def bench_faults(
     workers = workers_of(jobs, backend, address, ship_code)
     tasks = TASKS if only is None else tuple(t.strip() for t in only.split(",") if t.strip())
     try:
-        planned = fault_jobs(trials, seed, tasks)
+        planned = fault_jobs(trials, seed, tasks, cache)
         started = time.perf_counter()
         done = run_counted(planned, workers, run_fault_job)
     except KtError as error:

@@ -9,11 +9,14 @@ after the lift or while carried, the cup is pushed while the bottle comes over i
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
+from ktdsl.atomic_file import atomic_write
 from ktdsl.bench.tables import Stat, Table
 from ktdsl.bench.trials import RUN_LIMIT, TEACH_SEED_OFFSET, workspace
 from ktdsl.errors import KtError
@@ -47,6 +50,8 @@ class FaultJob:
     unit: str
     """The task: ``pour`` or ``coffee``."""
     seed: int
+    cache: str | None = None
+    """A folder keeping each finished job's measurements: a job found there is not run again."""
 
     @property
     def run_seed(self) -> int:
@@ -57,11 +62,20 @@ class FaultJob:
         return self.seed + self.trial + TEACH_SEED_OFFSET
 
 
-def fault_jobs(trials: int, seed: int, tasks: Sequence[str] = TASKS) -> list[FaultJob]:
+    @property
+    def cached(self) -> Path | None:
+        """Where this job's measurements are kept (its task and seeds name it), if it has a cache."""
+        name = f"{self.unit}-run{self.run_seed}-teach{self.teach_seed}.json"
+        return None if self.cache is None else Path(self.cache) / name
+
+
+def fault_jobs(trials: int, seed: int, tasks: Sequence[str] = TASKS, cache: Path | None = None) -> list[FaultJob]:
+    """The jobs of ``trials`` trials of ``tasks``; with ``cache``, finished ones are kept there and re-used."""
     unknown = set(tasks) - set(TASKS)
     if unknown:
         raise KtError(f"unknown task(s) {', '.join(sorted(unknown))}; valid: {', '.join(TASKS)}")
-    return [FaultJob(trial, task, seed) for trial in range(trials) for task in TASKS if task in tasks]
+    where = None if cache is None else str(cache)
+    return [FaultJob(trial, task, seed, where) for trial in range(trials) for task in TASKS if task in tasks]
 
 
 @dataclass(frozen=True)
@@ -140,7 +154,22 @@ def _outcome(report, baseline_s: float, cap: float) -> dict:
 
 
 def run_fault_job(job: FaultJob) -> dict:
-    """Teach, run the baseline, then every fault at every level; JSON-able, sim seconds only."""
+    """Teach, run the baseline, then every fault at every level; JSON-able, sim seconds only.
+
+    With a cache, a job measured before is read back, and a new one is written there once done (so an
+    interrupted bench resumes where it stopped, and trials can be added later).
+    """
+    cached = job.cached
+    if cached is not None and cached.is_file():
+        return json.loads(cached.read_text(encoding="utf-8"))
+    measured = _measure(job)
+    if cached is not None:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(cached, json.dumps(measured, indent=1) + "\n")
+    return measured
+
+
+def _measure(job: FaultJob) -> dict:
     from ktdsl.robot.manager.execution import run_task
     from ktdsl.robot.manager.teaching import teach_task
     from ktdsl.robot.people.fault_script import parse_faults

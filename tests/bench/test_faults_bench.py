@@ -32,7 +32,7 @@ def outcome(success: bool, sim_s: float, peak: float = 0.4, hung: bool = False) 
 
 def test_tables_and_summary_have_the_paper_bench_check_shape() -> None:
     planned = fault_jobs(2, 0, ("pour",))
-    assert planned == [FaultJob(0, "pour", 0), FaultJob(1, "pour", 0)]
+    assert planned == [FaultJob(0, "pour", 0), FaultJob(1, "pour", 0)] and planned[1].run_seed == 1
     conditions = {f"{f}/{lvl}": outcome(True, 34.0) for f in FAULTS for lvl in LEVELS}
     failing = dict(conditions, **{"slip/moderate": outcome(False, 50.0, peak=1.2)})
     done = {planned[0]: {"baseline": outcome(True, 30.0), "conditions": conditions},
@@ -53,3 +53,12 @@ def test_tables_and_summary_have_the_paper_bench_check_shape() -> None:
 def test_unknown_tasks_are_refused() -> None:
     with pytest.raises(KtError, match="unknown task"):
         fault_jobs(1, 0, ("tea",))
+
+
+def test_a_cached_job_is_read_back_not_run_again(tmp_path) -> None:
+    from ktdsl.bench.faults_bench import run_fault_job
+
+    (job,) = fault_jobs(1, 5, ("coffee",), cache=tmp_path)
+    assert job.cached == tmp_path / "coffee-run5-teach1005.json"
+    job.cached.write_text('{"baseline": {"success": true}, "conditions": {}}\n')
+    assert run_fault_job(job) == {"baseline": {"success": True}, "conditions": {}}
