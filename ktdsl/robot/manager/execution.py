@@ -7,7 +7,7 @@ from contextlib import nullcontext
 from dataclasses import dataclass
 from pathlib import Path
 
-from ktdsl.errors import KtError
+from ktdsl.errors import KtError, KtSemanticError
 from ktdsl.file_lock import exclusive_writer
 from ktdsl.grammar.checker import load_valid_program
 from ktdsl.grammar.model import Expect, Primitive, Schema, Statement
@@ -20,7 +20,7 @@ from ktdsl.robot.manager.robot_manager import Announcement
 from ktdsl.robot.manager.session import Session
 from ktdsl.robot.manager.teaching import learned_region, learned_target, write_back
 from ktdsl.robot.people.coworker import SimulatedCoworker, with_coworker_hand
-from ktdsl.robot.people.demo_script import load_script, parse_script
+from ktdsl.robot.people.demo_script import DemoScript, parse_script
 from ktdsl.robot.people.fault_injector import FaultInjector, Injected
 from ktdsl.robot.people.fault_script import FaultLine, load_scenario
 from ktdsl.robot.people.speech_input import SpeechProblem, SpeechSchedule
@@ -163,6 +163,16 @@ def learned_statements_of(program: Program, file: Path) -> list[Statement]:
     return [st for st in learned_file.statements if region[0] <= st.span.line <= region[1]]
 
 
+def _lesson(demo: str | Path) -> DemoScript:
+    """The teacher's script; a fault line in it is an error where it stands: faults belong in scenarios."""
+    lesson, faults = load_scenario(demo)
+    if faults:
+        stray = faults[0]
+        raise KtSemanticError("a demonstration cannot carry faults; put them in the scenario (--scenario) or "
+                              "in --faults", stray.location, stray.source_line)
+    return lesson
+
+
 def run_task(
     path: str | Path,
     *,
@@ -206,7 +216,7 @@ def run_task(
         raise KtError(f"{path}: a `scene` is needed to run in simulation")
     person, scripted = load_scenario(scenario) if scenario is not None else (None, ())
     faults = (*scripted, *faults)
-    lesson = load_script(demo) if demo is not None else None
+    lesson = _lesson(demo) if demo is not None else None
     learned_into = learned_target(program, path, library)
     welds = dict(person.welds) if person is not None else {}
     if person is not None or lesson is not None:

@@ -87,3 +87,15 @@ def test_a_scenario_keeps_its_steps_and_takes_its_faults() -> None:
     with pytest.raises(KtSyntaxError) as raised:
         parse_scenario("say hello\nslip at x\n", "s.scn")
     assert (raised.value.location.line, raised.value.location.column) == (2, 9)
+
+
+def test_a_demonstration_with_a_fault_line_is_refused_where_the_line_is(tmp_path) -> None:
+    from ktdsl.robot.manager.execution import run_task
+    from tests.scratch import copy_bundled
+
+    root = copy_bundled(tmp_path)
+    demo = root / "tasks/bad.demo"
+    demo.write_text("say teach\nslip at 3\nsay done\n")
+    with pytest.raises(KtError) as raised:
+        run_task(root / "tasks/pour.kt", demo=demo)
+    assert str(raised.value).startswith(f"{demo}:2:1: a demonstration cannot carry faults")
