@@ -18,7 +18,7 @@ import numpy as np
 
 from ktdsl.atomic_file import atomic_write
 from ktdsl.bench.tables import Stat, Table
-from ktdsl.bench.trials import RUN_LIMIT, TEACH_SEED_OFFSET, workspace
+from ktdsl.bench.trials import RUN_LIMIT, TrialSeeds, workspace
 from ktdsl.errors import KtError
 
 FAULTS = ("push", "move", "occlude", "noise", "slip", "shove", "mishear")
@@ -43,7 +43,7 @@ STRENGTH: dict[str, tuple[float, float]] = {
 
 
 @dataclass(frozen=True)
-class FaultJob:
+class FaultJob(TrialSeeds):
     """One task of one trial."""
 
     trial: int
@@ -52,14 +52,6 @@ class FaultJob:
     seed: int
     cache: str | None = None
     """A folder keeping each finished job's measurements: a job found there is not run again."""
-
-    @property
-    def run_seed(self) -> int:
-        return self.seed + self.trial
-
-    @property
-    def teach_seed(self) -> int:
-        return self.seed + self.trial + TEACH_SEED_OFFSET
 
 
     @property

@@ -45,8 +45,23 @@ ASSETS = ("tasks", "scenes", "scenarios")
 REPO = Path(__file__).resolve().parents[2]
 
 
+class TrialSeeds:
+    """The protocol's seeds for a job dataclass with ``trial`` and the base ``seed`` S."""
+
+    trial: int
+    seed: int
+
+    @property
+    def run_seed(self) -> int:
+        return self.seed + self.trial
+
+    @property
+    def teach_seed(self) -> int:
+        return self.seed + self.trial + TEACH_SEED_OFFSET
+
+
 @dataclass(frozen=True)
-class Job:
+class Job(TrialSeeds):
     """One unit of one trial."""
 
     trial: int
@@ -59,14 +74,6 @@ class Job:
     """``(name, value)`` overriding the task files' params when teaching and running (``kt bench sweep``)."""
     speed: float | None = None
     """The runs' DMP speed-up; None keeps ``run_task``'s default."""
-
-    @property
-    def run_seed(self) -> int:
-        return self.seed + self.trial
-
-    @property
-    def teach_seed(self) -> int:
-        return self.seed + self.trial + TEACH_SEED_OFFSET
 
     @property
     def run_options(self) -> dict:
