@@ -206,7 +206,8 @@ def run_task(
     :class:`TeachingRefused`, with nothing written, unless ``force``.
     ``on_note``: told of housekeeping (a stale temporary file of the task file, removed).
     ``faults``: what goes wrong during the run (``kt run --faults``), besides the scenario's fault lines.
-    A run in which nothing moves on for 20 sim s is stopped and says why (``RunReport.stalled``).
+    A run in which nothing moves on for 20 sim s is stopped and says why (``RunReport.stalled``), unless
+    ``realtime``: there a person at the keyboard (or the studio's page) may still act.
     """
     path = Path(path)
     program = load_valid_program(path).with_params(params or {})
@@ -279,7 +280,7 @@ def run_task(
             until=lambda s: s.supervisor.mode is Mode.DONE
             or (stop_when is not None and stop_when())
             or any(not r.passed and not r.forced for r in rounds)
-            or progress.stalled(),
+            or (not realtime and progress.stalled()),
             max_time=max_time,
             speech=schedule,
             teacher=teacher,

@@ -20,7 +20,7 @@ class ProgressWatch:
 
     Progress is a state variable changing (a segment done, a rule's effect), a motion starting or
     advancing, and any time the robot waits for the person on purpose (stopped, teaching, asking for
-    help) or the person is acting. It only reads the session.
+    help) or the scenario's person has steps left. It only reads the session.
     """
 
     def __init__(self, session: Session, coworker: SimulatedCoworker | None = None, limit: float = STALL_AFTER):
@@ -50,7 +50,9 @@ class ProgressWatch:
 
     def _moved_on(self) -> bool:
         s = self.session
-        waiting_on_person = s.supervisor.mode is not Mode.EXECUTE or (self.coworker is not None and self.coworker.busy)
+        # Stopped, taught, asking for help, or the scenario's person still to act: the person moves it on.
+        waiting_on_person = s.supervisor.mode is not Mode.EXECUTE or (self.coworker is not None
+                                                                       and not self.coworker.done)
         changed = self._changes != self._seen_changes
         self._seen_changes = self._changes
         motion = s.robot.motion()
