@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ktdsl.errors import KtSemanticError, SourceLocation
 from ktdsl.robot.people.fault_script import (
     FaultLine,
     Mishear,
@@ -61,10 +62,12 @@ class FaultInjector:
         self.faults = [f.fault for f in faults]
         unknown = next((f for f in faults if f.obj is not None and f.obj not in names), None)
         if unknown is not None:
-            from ktdsl.errors import KtSemanticError
-
+            # The object is the word after the verb, where the line's first word ends.
+            verb_end = unknown.location.column - 1 + len(unknown.source_line.split()[0])
+            column = unknown.source_line.index(unknown.obj, verb_end)
             raise KtSemanticError(f"unknown object {unknown.obj!r}; the scene has: {', '.join(sorted(names))}",
-                                  unknown.location, unknown.source_line)
+                                  SourceLocation(unknown.location.path, unknown.location.line, column + 1),
+                                  unknown.source_line)
         self.log: list[Injected] = []
         self._arm = Arm(world.model, world.data)
         # The shove pushes the body that carries the TCP, as the teacher's hand does.

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ktdsl.errors import KtSemanticError
 from ktdsl.grammar.parser import parse_text
 from ktdsl.robot.manager.execution import run_task
 from ktdsl.robot.manager.teaching import write_back
@@ -125,8 +126,19 @@ def test_noise_and_occlusion_change_only_what_perception_reports() -> None:
     assert perception.pose("water").stale and not perception.pose("cup").stale
 
 
-def test_mishearing_is_seeded_and_never_another_command() -> None:
-    world = build_world(SCENE, seed=0)
+@pytest.fixture(scope="module")
+def kitchen():
+    return build_world(SCENE, seed=0)
+
+
+def test_a_fault_on_an_unknown_object_is_located(kitchen) -> None:
+    with pytest.raises(KtSemanticError) as raised:
+        FaultInjector(kitchen, Perception(kitchen), faults("slip at 2\npush mug by 0 0 0.1 at 1"))
+    assert str(raised.value).startswith("test.flt:2:6: unknown object 'mug'; the scene has: ")
+
+
+def test_mishearing_is_seeded_and_never_another_command(kitchen) -> None:
+    world = kitchen
     perception = Perception(world)
     said = Speech("stop", ("stop",))
     always = FaultInjector(world, perception, faults("mishear 1"), seed=3)
