@@ -29,7 +29,7 @@ class LiveMode(StrEnum):
 
 def run(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to run.")],
-    seed: Annotated[int, typer.Option(help="Fixes object placement and the run.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Fixes object placement and the run.")] = 0,
     output: Annotated[RunFormat, typer.Option("--format", help="text, or one JSON object.")] = RunFormat.text,
     speed: Annotated[float, typer.Option(help="Speed-up of near-object motions over the demonstration.")] = 1.5,
     max_time: Annotated[float, typer.Option(help="Sim s after which the run is stopped and judged.")] = 600.0,

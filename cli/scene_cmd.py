@@ -37,7 +37,7 @@ def scene_path(file: Path) -> Path:
 def scene(
     file: Annotated[Path, typer.Argument(help="A task file (.kt, its scene line is used) or a scene (.xml).")],
     png: Annotated[Path | None, typer.Option("--png", help="Write a picture of the settled scene here.")] = None,
-    seed: Annotated[int, typer.Option("--seed", help="Seed of the object placement.")] = 0,
+    seed: Annotated[int, typer.Option("--seed", min=0, help="Seed of the object placement.")] = 0,
     width: Annotated[int, typer.Option("--width", min=16, max=4096, help="Picture width, px.")] = 640,
     height: Annotated[int, typer.Option("--height", min=16, max=4096, help="Picture height, px.")] = 480,
     camera: Annotated[str, typer.Option("--camera", help="A camera of the scene file.")] = "overview",

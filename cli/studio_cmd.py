@@ -19,7 +19,7 @@ class StudioMode(StrEnum):
 
 def studio(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to teach or run.")],
-    seed: Annotated[int, typer.Option(help="Fixes object placement.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Fixes object placement.")] = 0,
     port: Annotated[int, typer.Option(help="The page's TCP port (the next free one if it is taken).")] = 8080,
     host: Annotated[str, typer.Option(help="The address to serve on; 0.0.0.0 opens the page to the network.")] = (
         "127.0.0.1"

@@ -26,7 +26,7 @@ def teach(
         Path | None,
         typer.Option(help="Save the simulated demonstration as a recording (.csv or .npz) for --replay."),
     ] = None,
-    seed: Annotated[int, typer.Option(help="Fixes object placement and the teacher's variability.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Fixes object placement and the teacher's variability.")] = 0,
     out: Annotated[Path | None, typer.Option(help="Write the taught file here instead of into FILE.")] = None,
     library: Annotated[
         Path | None, typer.Option(help="An included file to learn into, so other tasks re-use the skills.")

@@ -23,7 +23,7 @@ class FaultsFormat(StrEnum):
 
 def bench_faults(
     trials: Annotated[int, typer.Option(min=1, help="Trials per task; each runs every fault at both levels.")] = 10,
-    seed: Annotated[int, typer.Option(help="Trial i runs at seed S+i and is taught at S+i+1000.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Trial i runs at seed S+i and is taught at S+i+1000.")] = 0,
     jobs: JobsOption = 1,
     output: Annotated[FaultsFormat, typer.Option("--format", help="md tables, or one JSON object.")] = FaultsFormat.md,
     out: Annotated[Path | None, typer.Option(help="Also write each table as NAME.md and NAME.json here.")] = None,

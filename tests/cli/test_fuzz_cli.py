@@ -67,6 +67,12 @@ def invocations(project: Path) -> st.SearchStrategy[list[str]]:
                   st.just("--task"), st.sampled_from(["nosuch", "", "../x"])),
         st.tuples(st.just("bench"), st.just("soak"), st.just("--runs"), st.just("2"), st.just("--task"),
                   st.sampled_from(["nosuch", "", "../x", "serve"])),
+        st.tuples(st.just("run"), file, st.just("--max-time"), st.just("0.05"), st.just("--faults"),
+                  st.one_of(st.text(alphabet="pushlipmovecl at01.;-N#", max_size=30),
+                            st.sampled_from(["slip at 1", "push cup by 1 at", "mishear 2", "occlude mug from 0 for 1",
+                                             "shove 5 N along 0 0 0 at 1 for 1", str(project / "binary.demo")]))),
+        st.tuples(st.just("bench"), st.just("faults"), st.just("--trials"), st.sampled_from(["0", "-1", "abc", "1"]),
+                  st.just("--only"), st.sampled_from(["nosuch", "tea", "pour,tea"])),
     ).map(lambda parts: [part for part in parts if part != ""])
 
 
