@@ -376,3 +376,27 @@ def test_a_subtask_chained_to_one_the_person_did_still_runs():
     run(sup, robot, 60.0)
     assert sup.mode is Mode.DONE
     assert not any("water)" in name for name in robot.dispatched[1:])
+
+
+def test_a_dropped_object_makes_its_take_allocated_again_and_the_pour_start_over():
+    mem = teach_pouring()[0].ltm
+    mem.rules.append(rule("percept(dropped, Obj)", [], ["~Obj.taken", "hand.free"]))
+    sup, robot = execute(mem, {"water": 0.3, "cup": 0.6}, [(4.3, Percept("dropped", "water"))], until=4.2)
+    assert robot.dispatched[-1] == "foa4(cup)"
+    run(sup, robot, 4.5)
+    assert (4.3, "I lost water: take(water) again") in [(round(t, 2), text) for t, text in robot.announcements]
+    assert robot.dispatched[-1] == "foa1(water)"  # the take from its first segment, not the carry
+    assert sup.wm.status(sup.wm.find("take(water)")) is not Status.ACCOMPLISHED
+    run(sup, robot, 40.0)
+    assert sup.mode is Mode.DONE
+    assert robot.dispatched.count("foa4(cup)") == 2
+
+
+def test_a_motion_aimed_at_an_unseen_object_waits_and_says_so():
+    mem = teach_pouring()[0].ltm
+    events = [(0.0, Percept("occluded", "water")), (2.0, Percept("visible", "water"))]
+    sup, robot = execute(mem, {"water": 0.3, "cup": 0.6}, events, until=1.9)
+    assert robot.dispatched == [] and robot.modes[-1][1] is ControlMode.HOLD
+    assert [text for _, text in robot.announcements] == ["waiting for water: I cannot see it"]
+    run(sup, robot, 2.2)
+    assert robot.dispatched == ["foa1(water)"] and robot.announcements[-1][1] == "I see water again"
