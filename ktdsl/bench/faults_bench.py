@@ -1,9 +1,11 @@
 """``kt bench faults``: the pour and the coffee under each fault at a moderate and a strong level.
 
-A job is one task of one trial: it teaches the task (seed ``S + i + 1000``), runs it once without
-faults on seed ``S + i`` (the baseline, whose timing places the faults), then once per fault and
-level on the same seed. Faults are timed on the first ``take(X)`` / ``pour(X)`` of the baseline, so
-they land at the moments that matter: the bottle is moved while the arm reaches for it, slips just
+A job is one task of one trial at one level: it teaches the task (seed ``S + i + 1000``), runs it
+once without faults on seed ``S + i`` (the baseline, whose timing places the faults), then once per
+fault on the same seed. The two levels' jobs teach and run the same baseline (trials are
+deterministic), so they can run side by side.
+
+Faults are timed on the first ``take(X)`` / ``pour(X)`` of the baseline, so they land at the moments that matter: the bottle is moved while the arm reaches for it, slips just
 after the lift or while carried, the cup is pushed while the bottle comes over it.
 """
 
@@ -50,6 +52,7 @@ class FaultJob(TrialSeeds):
     unit: str
     """The task: ``pour`` or ``coffee``."""
     seed: int
+    level: str = "moderate"
     cache: str | None = None
     """A folder keeping each finished job's measurements: a job found there is not run again."""
 
@@ -57,7 +60,7 @@ class FaultJob(TrialSeeds):
     @property
     def cached(self) -> Path | None:
         """Where this job's measurements are kept (its task and seeds name it), if it has a cache."""
-        name = f"{self.unit}-run{self.run_seed}-teach{self.teach_seed}.json"
+        name = f"{self.unit}-{self.level}-run{self.run_seed}-teach{self.teach_seed}.json"
         return None if self.cache is None else Path(self.cache) / name
 
 
@@ -67,7 +70,8 @@ def fault_jobs(trials: int, seed: int, tasks: Sequence[str] = TASKS, cache: Path
     if unknown:
         raise KtError(f"unknown task(s) {', '.join(sorted(unknown))}; valid: {', '.join(TASKS)}")
     where = None if cache is None else str(cache)
-    return [FaultJob(trial, task, seed, where) for trial in range(trials) for task in TASKS if task in tasks]
+    return [FaultJob(trial, task, seed, level, where)
+            for trial in range(trials) for task in TASKS if task in tasks for level in LEVELS]
 
 
 @dataclass(frozen=True)
@@ -122,8 +126,10 @@ def fault_plan(fault: str, level: str, m: Moments) -> tuple[list[str], list[str]
     if fault == "shove":
         return [f"shove {amount:g} N from {m.grasp + 0.25 * carry:.2f} for {1.0 if not strong else 2.0:g}"], []
     if fault == "mishear":
-        stop = m.take_start + 0.5 * reach
-        return [f"mishear {amount:g}"], [f"@{stop:.2f} stop", f"@{stop + 2.0:.2f} repeat"]
+        # The person stops the robot and lets it go on twice: in the reach, and as the carry begins.
+        stops = (m.take_start + 0.5 * reach, m.grasp + 0.15 * carry)
+        speech = [line for stop in stops for line in (f"@{stop:.2f} stop", f"@{stop + 2.0:.2f} repeat")]
+        return [f"mishear {amount:g}"], speech
     raise KtError(f"unknown fault {fault!r}; valid: {', '.join(FAULTS)}")
 
 
@@ -146,7 +152,7 @@ def _outcome(report, baseline_s: float, cap: float) -> dict:
 
 
 def run_fault_job(job: FaultJob) -> dict:
-    """Teach, run the baseline, then every fault at every level; JSON-able, sim seconds only.
+    """Teach, run the baseline, then every fault at the job's level; JSON-able, sim seconds only.
 
     With a cache, a job measured before is read back, and a new one is written there once done (so an
     interrupted bench resumes where it stopped, and trials can be added later).
@@ -184,14 +190,13 @@ def _measure(job: FaultJob) -> dict:
             return result
         m = moments(baseline, positions)
         for fault in FAULTS:
-            for level in LEVELS:
-                lines, speech = fault_plan(fault, level, m)
-                schedule = SpeechSchedule(parse_lines(speech)[0])
-                report = run_task(task, seed=job.run_seed, max_time=cap, speech=schedule,
-                                  faults=parse_faults("\n".join(lines), f"{fault}-{level}"))
-                outcome = _outcome(report, baseline.sim_time_s, cap)
-                outcome["lines"] = lines + speech
-                result["conditions"][f"{fault}/{level}"] = outcome
+            lines, speech = fault_plan(fault, job.level, m)
+            schedule = SpeechSchedule(parse_lines(speech)[0])
+            report = run_task(task, seed=job.run_seed, max_time=cap, speech=schedule,
+                              faults=parse_faults("\n".join(lines), f"{fault}-{job.level}"))
+            outcome = _outcome(report, baseline.sim_time_s, cap)
+            outcome["lines"] = lines + speech
+            result["conditions"][f"{fault}/{job.level}"] = outcome
         return result
 
 
@@ -204,7 +209,9 @@ def fault_tables(done: Mapping[FaultJob, dict], planned: Sequence[FaultJob]) -> 
         jobs = [j for j in planned if j.unit == task]
         if not jobs:
             continue
-        baselines = [done[j]["baseline"] for j in jobs]
+        # One baseline per trial: both levels' jobs ran the same one.
+        baselines = [done[j]["baseline"] for j in jobs if j.level == jobs[0].level]
+        trials = len(baselines)
         rows, data_rows = [], []
         for name, runs in [("none", baselines)] + [
             (f"{fault}/{level}", [done[j]["conditions"][f"{fault}/{level}"] for j in jobs
@@ -221,9 +228,9 @@ def fault_tables(done: Mapping[FaultJob, dict], planned: Sequence[FaultJob]) -> 
                 checks.append({"what": f"success, {task} under {name}", "target": f">= {TARGET_SUCCESS}",
                                "ours": row["success"], "met": ok})
         tables[task] = Table(
-            task, f"{task}: success and recovery under faults ({len(jobs)} trials)",
+            task, f"{task}: success and recovery under faults ({trials} trials)",
             ("fault", "success", "recovery s", "peak τ/τmax", "joint margin °", "stalled", "hung"),
-            tuple(rows), {"trials": len(jobs), "rows": data_rows},
+            tuple(rows), {"trials": trials, "rows": data_rows},
             ("recovery s: sim s beyond the same seed's fault-free run, over the successful runs (mean ± std);",
              "peak τ/τmax: the highest commanded joint torque over its limit, any joint, any run;",
              "joint margin: the least distance of any joint to an end of its range; stalled: runs stopped "

@@ -32,14 +32,22 @@ def outcome(success: bool, sim_s: float, peak: float = 0.4, hung: bool = False) 
 
 def test_tables_and_summary_have_the_paper_bench_check_shape() -> None:
     planned = fault_jobs(2, 0, ("pour",))
-    assert planned == [FaultJob(0, "pour", 0), FaultJob(1, "pour", 0)] and planned[1].run_seed == 1
-    conditions = {f"{f}/{lvl}": outcome(True, 34.0) for f in FAULTS for lvl in LEVELS}
-    failing = dict(conditions, **{"slip/moderate": outcome(False, 50.0, peak=1.2)})
-    done = {planned[0]: {"baseline": outcome(True, 30.0), "conditions": conditions},
-            planned[1]: {"baseline": outcome(True, 30.0), "conditions": failing}}
+    assert planned == [FaultJob(0, "pour", 0, "moderate"), FaultJob(0, "pour", 0, "strong"),
+                       FaultJob(1, "pour", 0, "moderate"), FaultJob(1, "pour", 0, "strong")]
+    assert planned[2].run_seed == 1 and planned[2].teach_seed == 1001
+
+    def conditions(level: str, failing: str | None = None) -> dict:
+        return {f"{f}/{level}": outcome(f != failing, 34.0 if f != failing else 50.0, peak=0.4 if f != failing else 1.2)
+                for f in FAULTS}
+
+    done = {planned[0]: {"baseline": outcome(True, 30.0), "conditions": conditions("moderate")},
+            planned[1]: {"baseline": outcome(True, 30.0), "conditions": conditions("strong")},
+            planned[2]: {"baseline": outcome(True, 30.0), "conditions": conditions("moderate", failing="slip")},
+            planned[3]: {"baseline": outcome(True, 30.0), "conditions": conditions("strong")}}
     tables = fault_tables(done, planned)
     assert set(tables) == {"pour", "summary"}
     rows = {r["fault"]: r for r in tables["pour"].data["rows"]}
+    assert tables["pour"].data["trials"] == 2 and rows["none"]["runs"] == 2
     assert rows["slip/moderate"]["success"] == 0.5 and rows["push/strong"]["recovery_s"]["mean"] == 4.0
     checks = tables["summary"].to_json()["checks"]
     assert all(set(c) == {"what", "target", "ours", "met"} for c in checks)
@@ -58,7 +66,7 @@ def test_unknown_tasks_are_refused() -> None:
 def test_a_cached_job_is_read_back_not_run_again(tmp_path) -> None:
     from ktdsl.bench.faults_bench import run_fault_job
 
-    (job,) = fault_jobs(1, 5, ("coffee",), cache=tmp_path)
-    assert job.cached == tmp_path / "coffee-run5-teach1005.json"
+    job, _ = fault_jobs(1, 5, ("coffee",), cache=tmp_path)
+    assert job.cached == tmp_path / "coffee-moderate-run5-teach1005.json"
     job.cached.write_text('{"baseline": {"success": true}, "conditions": {}}\n')
     assert run_fault_job(job) == {"baseline": {"success": True}, "conditions": {}}

@@ -34,11 +34,12 @@ from ktdsl.runtime.interface import ControlMode, Event, GripperEvent, Percept, S
 
 LIFTED_HEIGHT = 0.03
 """m above its resting height at which an object that the robot does not hold counts as lifted away."""
-RELATCH_DISTANCE = 0.05
+FOLLOW_DISTANCE = 0.02
 """m an object must move from where a near-object motion latched it before the motion's goal follows it.
 
-A finger brushing the jar moves it a centimetre or two, and chasing that would push it further; a
-person moving the cup moves it further than this, and then the DMP's goal moves with it."""
+It follows only if the robot (the arm, or what it holds) is not touching the object then: a finger
+brushing the jar pushes it, and chasing that would push it further; a person moving the cup, or
+someone knocking it, does not touch the robot, and then the DMP's goal moves with the object."""
 UNSEEN_AFTER = 0.2
 """Sim s without a fresh sample of an object before the robot reports it occluded (6 perception samples)."""
 
@@ -110,6 +111,8 @@ class SimRobotManager:
         self._carried: str | None = None
         """The object last seen between the closed fingers, until the gripper opens: a slip drops it."""
         self._unseen: set[str] = set()
+        self._arm_bodies = _subtree(world.model, self.arm.base_body_id)
+        """The arm's bodies, gripper and fingers included: what the robot touches the world with."""
         # Where each object rests when the session starts: one lifted well above it by someone else (the
         # person's hand) is no longer available to the robot (paper Sect. 5.3).
         self._rest_height = {name: float(pose.pos[2]) for name, pose in self.perception.poses.items()}
@@ -283,16 +286,37 @@ class SimRobotManager:
                 self._resting_pose[name] = np.concatenate([pose.pos, pose.quat])
 
     def _latched_pose(self, frame: str) -> Callable[[], np.ndarray]:
-        """Where ``frame`` was when the motion began, until it is seen ``RELATCH_DISTANCE`` away from there."""
+        """Where ``frame`` was when the motion began, until something else than the robot moves it.
+
+        Once the object is seen ``FOLLOW_DISTANCE`` away while the robot touches it, the robot moved it,
+        and the goal stays latched for the rest of the motion.
+        """
         latched = [self._perceived_pose(frame)]
+        pushed_by_robot = [False]
 
         def pose() -> np.ndarray:
             seen = self._perceived_pose(frame)
-            if seen is not latched[0] and float(np.linalg.norm(seen[:3] - latched[0][:3])) > RELATCH_DISTANCE:
-                latched[0] = seen
+            if seen is not latched[0] and not pushed_by_robot[0] \
+                    and float(np.linalg.norm(seen[:3] - latched[0][:3])) > FOLLOW_DISTANCE:
+                if self._touched_by_robot(frame):
+                    pushed_by_robot[0] = True
+                else:
+                    latched[0] = seen
             return latched[0]
 
         return pose
+
+    def _touched_by_robot(self, name: str) -> bool:
+        """Whether the arm, its gripper or the object it holds touches ``name`` now (from MuJoCo's contacts)."""
+        model, data = self.world.model, self.world.data
+        robot = set(self._arm_bodies)
+        if self._held is not None:
+            robot.add(self.world.body_id(self._held))
+        body = self.world.body_id(name)
+        b1 = model.geom_bodyid[data.contact.geom1]
+        b2 = model.geom_bodyid[data.contact.geom2]
+        other = np.concatenate([b2[b1 == body], b1[b2 == body]])
+        return bool(np.isin(other, list(robot)).any())
 
     def _notice_dropped(self) -> None:
         """Report a grasp lost with the gripper still closed (a slip) as a percept, and open the hand to re-grasp."""
@@ -422,3 +446,12 @@ class SimRobotManager:
         twist = (reference.twist.reshape(2, 3) @ rotation).ravel()
         accel = (reference.accel.reshape(2, 3) @ rotation).ravel()
         return CartesianReference(pose, twist, accel)
+
+
+def _subtree(model: mujoco.MjModel, root: int) -> tuple[int, ...]:
+    """``root`` and every body below it."""
+    inside = {root}
+    for body in range(root + 1, model.nbody):
+        if model.body_parentid[body] in inside:
+            inside.add(body)
+    return tuple(sorted(inside))
