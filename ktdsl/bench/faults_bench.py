@@ -5,8 +5,9 @@ once without faults on seed ``S + i`` (the baseline, whose timing places the fau
 fault on the same seed. The two levels' jobs teach and run the same baseline (trials are
 deterministic), so they can run side by side.
 
-Faults are timed on the first ``take(X)`` / ``pour(X)`` of the baseline, so they land at the moments that matter: the bottle is moved while the arm reaches for it, slips just
-after the lift or while carried, the cup is pushed while the bottle comes over it.
+Faults are timed on the first ``take(X)`` / ``pour(X)`` of the baseline, so they land at the moments
+that matter: the bottle is moved while the arm reaches for it, slips just after the lift or while
+carried, the cup is pushed while the bottle comes over it.
 """
 
 from __future__ import annotations
