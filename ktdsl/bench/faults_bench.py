@@ -71,8 +71,9 @@ def fault_jobs(trials: int, seed: int, tasks: Sequence[str] = TASKS, cache: Path
     if unknown:
         raise KtError(f"unknown task(s) {', '.join(sorted(unknown))}; valid: {', '.join(TASKS)}")
     where = None if cache is None else str(cache)
+    # Moderate first: the targets are on those, so a bench cut short has measured them.
     return [FaultJob(trial, task, seed, level, where)
-            for trial in range(trials) for task in TASKS if task in tasks for level in LEVELS]
+            for trial in range(trials) for level in LEVELS for task in TASKS if task in tasks]
 
 
 @dataclass(frozen=True)

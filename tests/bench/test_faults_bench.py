@@ -34,6 +34,8 @@ def test_tables_and_summary_have_the_paper_bench_check_shape() -> None:
     planned = fault_jobs(2, 0, ("pour",))
     assert planned == [FaultJob(0, "pour", 0, "moderate"), FaultJob(0, "pour", 0, "strong"),
                        FaultJob(1, "pour", 0, "moderate"), FaultJob(1, "pour", 0, "strong")]
+    assert [(j.unit, j.level) for j in fault_jobs(1, 0)] == [
+        ("pour", "moderate"), ("coffee", "moderate"), ("pour", "strong"), ("coffee", "strong")]
     assert planned[2].run_seed == 1 and planned[2].teach_seed == 1001
 
     def conditions(level: str, failing: str | None = None) -> dict:
