@@ -33,7 +33,7 @@ def studio(
 ) -> None:
     """Serve FILE's robot on a web page: drag the arm by its handle, speak by buttons, watch the working memory."""
     from ktdsl.grammar.checker import load_valid_program
-    from ktdsl.robot.people.demo_script import load_script
+    from ktdsl.robot.people.fault_script import load_scenario
     from ktdsl.studio.live_session import Job
     from ktdsl.studio.server import StudioPage
 
@@ -47,7 +47,7 @@ def studio(
         if program.task is None or program.scene is None:
             raise KtError(f"{file}: the studio needs a `task` and a `scene`")
         if scenario is not None:
-            load_script(scenario)
+            load_scenario(scenario)  # a scenario may carry fault lines
     except KtError as error:
         raise fail(error) from None
     try:
