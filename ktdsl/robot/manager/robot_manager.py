@@ -35,11 +35,15 @@ from ktdsl.runtime.interface import ControlMode, Event, GripperEvent, Percept, S
 LIFTED_HEIGHT = 0.03
 """m above its resting height at which an object that the robot does not hold counts as lifted away."""
 FOLLOW_DISTANCE = 0.02
-"""m an object must move from where a near-object motion latched it before the motion's goal follows it.
+"""m an object must move from where a near-object motion latched it before the motion's goal follows it."""
+FOLLOW_JUMP = 0.005
+"""m an object must move between two perception samples (0.15 m/s) for the move to be someone else's.
 
-It follows only if the robot (the arm, or what it holds) is not touching the object then: a finger
-brushing the jar pushes it, and chasing that would push it further; a person moving the cup, or
-someone knocking it, does not touch the robot, and then the DMP's goal moves with the object."""
+A near-object motion follows its object only when it was moved quickly, by something else than the
+robot: a finger brushing the jar pushes it, and chasing that would push it further; a jar settling
+after its release creeps; a person's hand or a knock moves it fast, and then the DMP's goal moves
+with the object. Once the robot (arm, fingers, the object it holds) has touched the object during
+the motion, the goal stays latched."""
 UNSEEN_AFTER = 0.2
 """Sim s without a fresh sample of an object before the robot reports it occluded (6 perception samples)."""
 
@@ -286,22 +290,21 @@ class SimRobotManager:
                 self._resting_pose[name] = np.concatenate([pose.pos, pose.quat])
 
     def _latched_pose(self, frame: str) -> Callable[[], np.ndarray]:
-        """Where ``frame`` was when the motion began, until something else than the robot moves it.
-
-        Once the object is seen ``FOLLOW_DISTANCE`` away while the robot touches it, the robot moved it,
-        and the goal stays latched for the rest of the motion.
-        """
+        """Where ``frame`` was when the motion began, until something else than the robot moves it (see FOLLOW_JUMP)."""
         latched = [self._perceived_pose(frame)]
-        pushed_by_robot = [False]
+        previous = [latched[0]]
+        touched = [False]
 
         def pose() -> np.ndarray:
             seen = self._perceived_pose(frame)
-            if seen is not latched[0] and not pushed_by_robot[0] \
+            if seen is previous[0] or touched[0]:
+                return latched[0]
+            jump = float(np.linalg.norm(seen[:3] - previous[0][:3]))
+            previous[0] = seen
+            touched[0] = self._touched_by_robot(frame)
+            if not touched[0] and jump > FOLLOW_JUMP \
                     and float(np.linalg.norm(seen[:3] - latched[0][:3])) > FOLLOW_DISTANCE:
-                if self._touched_by_robot(frame):
-                    pushed_by_robot[0] = True
-                else:
-                    latched[0] = seen
+                latched[0] = seen
             return latched[0]
 
         return pose
