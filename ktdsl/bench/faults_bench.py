@@ -31,6 +31,8 @@ VESSEL = "cup"
 """What both tasks pour into."""
 TARGET_SUCCESS = 0.9
 """Success under every moderate fault (issue 15)."""
+CLEARANCE = 0.12
+"""m kept between the moved object's centre and the cup's."""
 EXTRA_TIME = 60.0
 """Sim s a faulted run may take beyond its baseline before it is stopped and judged (no run hangs)."""
 
@@ -114,8 +116,10 @@ def fault_plan(fault: str, level: str, m: Moments) -> tuple[list[str], list[str]
         dx, dy = amount * away
         return [f"push {VESSEL} by {-dx:.4f} {-dy:.4f} 0 at {m.grasp + 0.15 * carry:.2f}"], []
     if fault == "move":
-        # The person sets the bottle down further from the cup while the arm reaches for it.
-        x, y = m.positions[obj][:2] + amount * away
+        # The person sets the bottle down nearer the cup, away from the hand coming from behind it, while
+        # the arm reaches for it; 12 cm are left between them.
+        gap = float(np.linalg.norm(m.positions[obj][:2] - m.positions[VESSEL][:2]))
+        x, y = m.positions[obj][:2] - min(amount, gap - CLEARANCE) * away
         return [f"move {obj} to {x:.4f} {y:.4f} at {m.take_start + 0.45 * reach:.2f}"], []
     if fault == "occlude":
         return [f"occlude {obj} from {m.take_start + 0.3 * reach:.2f} for {amount:g}"], []

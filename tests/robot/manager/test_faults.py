@@ -61,7 +61,7 @@ def test_a_moved_target_is_followed_by_the_playing_motion(pour: Path) -> None:
 
     world = build_world(SCENE, seed=0, arm=False, particles=False)
     water, cup = world.body_pose("water")[0][:2], world.body_pose("cup")[0][:2]
-    x, y = water + 0.08 * (water - cup) / np.linalg.norm(water - cup)  # 8 cm further from the cup
+    x, y = water + 0.08 * (cup - water) / np.linalg.norm(water - cup)  # 8 cm nearer the cup, away from the hand
     run_task(pour, seed=0, max_time=5.0, faults=faults(f"move water to {x:.4f} {y:.4f} at 5.0"), on_step=goal)
     before = next(g for t, name, g in reversed(goals) if t < 5.0)
     after = goals[-1]
