@@ -40,7 +40,7 @@ def test_tea_program_loads_prelude_library_and_root_in_order():
     assert heads[0] == Compound(functor="add", args=(heads[0].args[0],))
     assert program.origin(program.schemas[0]).name == "drinks.kt"
     assert program.origin(program.rules[0]) == PRELUDE
-    assert len(program.rules) == 5 and len(program.open_tasks) == 2
+    assert len(program.rules) == 6 and len(program.open_tasks) == 2
     assert program.statements() == tuple(s for f in program.files for s in f.statements)
 
 
