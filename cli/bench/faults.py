@@ -28,6 +28,7 @@ def bench_faults(
     output: Annotated[FaultsFormat, typer.Option("--format", help="md tables, or one JSON object.")] = FaultsFormat.md,
     out: Annotated[Path | None, typer.Option(help="Also write each table as NAME.md and NAME.json here.")] = None,
     only: Annotated[str | None, typer.Option(help="Comma-separated tasks: pour, coffee.")] = None,
+    levels: Annotated[str, typer.Option(help="Comma-separated levels: moderate (the targets), strong.")] = "moderate,strong",
     cache: Annotated[
         Path | None, typer.Option(help="Keep each finished job here and re-use it (resume, or add trials later).")
     ] = None,
@@ -39,10 +40,14 @@ def bench_faults(
     from ktdsl.atomic_file import atomic_write
     from ktdsl.bench.faults_bench import TASKS, fault_jobs, fault_tables, run_fault_job
 
+    def listed(text: str) -> tuple[str, ...]:
+        return tuple(part.strip() for part in text.split(",") if part.strip())
+
+
     workers = workers_of(jobs, backend, address, ship_code)
-    tasks = TASKS if only is None else tuple(t.strip() for t in only.split(",") if t.strip())
+    tasks = TASKS if only is None else listed(only)
     try:
-        planned = fault_jobs(trials, seed, tasks, cache)
+        planned = fault_jobs(trials, seed, tasks, cache, listed(levels))
         started = time.perf_counter()
         done = run_counted(planned, workers, run_fault_job)
     except KtError as error:

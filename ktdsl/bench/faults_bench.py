@@ -67,15 +67,17 @@ class FaultJob(TrialSeeds):
         return None if self.cache is None else Path(self.cache) / name
 
 
-def fault_jobs(trials: int, seed: int, tasks: Sequence[str] = TASKS, cache: Path | None = None) -> list[FaultJob]:
-    """The jobs of ``trials`` trials of ``tasks``; with ``cache``, finished ones are kept there and re-used."""
-    unknown = set(tasks) - set(TASKS)
-    if unknown:
-        raise KtError(f"unknown task(s) {', '.join(sorted(unknown))}; valid: {', '.join(TASKS)}")
+def fault_jobs(trials: int, seed: int, tasks: Sequence[str] = TASKS, cache: Path | None = None,
+               levels: Sequence[str] = LEVELS) -> list[FaultJob]:
+    """The jobs of ``trials`` trials of ``tasks`` at ``levels``; with ``cache``, finished ones are kept and re-used."""
+    for asked, valid, what in ((tasks, TASKS, "task"), (levels, LEVELS, "level")):
+        unknown = set(asked) - set(valid)
+        if unknown:
+            raise KtError(f"unknown {what}(s) {', '.join(sorted(unknown))}; valid: {', '.join(valid)}")
     where = None if cache is None else str(cache)
     # Moderate first: the targets are on those, so a bench cut short has measured them.
     return [FaultJob(trial, task, seed, level, where)
-            for trial in range(trials) for level in LEVELS for task in TASKS if task in tasks]
+            for trial in range(trials) for level in LEVELS if level in levels for task in TASKS if task in tasks]
 
 
 @dataclass(frozen=True)

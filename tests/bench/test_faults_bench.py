@@ -60,9 +60,12 @@ def test_tables_and_summary_have_the_paper_bench_check_shape() -> None:
     assert "| slip/moderate | 0.50 |" in tables["pour"].markdown()
 
 
-def test_unknown_tasks_are_refused() -> None:
+def test_unknown_tasks_and_levels_are_refused() -> None:
     with pytest.raises(KtError, match="unknown task"):
         fault_jobs(1, 0, ("tea",))
+    with pytest.raises(KtError, match="unknown level"):
+        fault_jobs(1, 0, levels=("mild",))
+    assert [j.level for j in fault_jobs(2, 0, ("pour",), levels=("strong",))] == ["strong", "strong"]
 
 
 def test_a_cached_job_is_read_back_not_run_again(tmp_path) -> None:
