@@ -28,7 +28,9 @@ def bench_faults(
     output: Annotated[FaultsFormat, typer.Option("--format", help="md tables, or one JSON object.")] = FaultsFormat.md,
     out: Annotated[Path | None, typer.Option(help="Also write each table as NAME.md and NAME.json here.")] = None,
     only: Annotated[str | None, typer.Option(help="Comma-separated tasks: pour, coffee.")] = None,
-    levels: Annotated[str, typer.Option(help="Comma-separated levels: moderate (the targets), strong.")] = "moderate,strong",
+    levels: Annotated[
+        str, typer.Option(help="Comma-separated levels: moderate (the targets), strong.")
+    ] = "moderate,strong",
     cache: Annotated[
         Path | None, typer.Option(help="Keep each finished job here and re-use it (resume, or add trials later).")
     ] = None,
