@@ -236,7 +236,7 @@ def fault_tables(done: Mapping[FaultJob, dict], planned: Sequence[FaultJob]) -> 
                 checks.append({"what": f"success, {task} under {name}", "target": f">= {TARGET_SUCCESS}",
                                "ours": row["success"], "met": ok})
         tables[task] = Table(
-            task, f"{task}: success and recovery under faults ({trials} trials)",
+            task, f"{task}: success and recovery under faults ({trials} trial{'s' if trials != 1 else ''})",
             ("fault", "success", "recovery s", "peak τ/τmax", "joint margin °", "stalled", "hung"),
             tuple(rows), {"trials": trials, "rows": data_rows},
             ("recovery s: sim s beyond the same seed's fault-free run, over the successful runs (mean ± std);",
