@@ -226,6 +226,8 @@ def fault_tables(done: Mapping[FaultJob, dict], planned: Sequence[FaultJob]) -> 
                                   if f"{fault}/{level}" in done[j]["conditions"]])
             for fault in FAULTS for level in LEVELS
         ]:
+            if not runs:
+                continue  # a level not asked for (--levels)
             every.extend(runs)
             row = _row(name, runs)
             data_rows.append(row)
