@@ -37,7 +37,7 @@ class LiveMode(StrEnum):
 
 def run(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to run.")],
-    seed: Annotated[int, typer.Option(help="Fixes object placement and the run.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Fixes object placement and the run.")] = 0,
     output: Annotated[RunFormat, typer.Option("--format", help="text, or one JSON object.")] = RunFormat.text,
     speed: Annotated[float, typer.Option(help="Speed-up of near-object motions over the demonstration.")] = 1.5,
     max_time: Annotated[float, typer.Option(help="Sim s after which the run is stopped and judged.")] = 600.0,
@@ -66,6 +66,10 @@ def run(
     ] = None,
     poses: PosesOption = None,
     robot: RobotOption = None,
+    faults: Annotated[
+        str | None,
+        typer.Option(help="What goes wrong: a fault file, or fault lines separated by ';' (docs/demo-format.md)."),
+    ] = None,
 ) -> None:
     """Run FILE in simulation. Speech lines on stdin: teach, done, open, close, stop, repeat, an object name.
 
@@ -77,13 +81,19 @@ def run(
     from cli.terminal.typed_speech import TypedSpeech
     from ktdsl.robot.manager.execution import TeachingRefused, run_task
     from ktdsl.robot.manager.session import each_step
+    from ktdsl.robot.people.fault_script import load_faults
     from ktdsl.robot.people.speech_input import SpeechSchedule, parse_lines
 
     if speed <= 0:
         raise typer.BadParameter("--speed must be positive")
+    try:
+        injected = load_faults(faults) if faults is not None else ()
+    except KtError as error:
+        raise fail(error) from None
     if connect is not None:
         simulated_only = {"--scenario": scenario, "--demo": demo, "--library": library, "--video": video,
-                          "--snapshots": snapshots, "--plot": plot, "--wm-svg": wm_svg}
+                          "--snapshots": snapshots, "--plot": plot, "--wm-svg": wm_svg,
+                          "--faults": faults}
         given = [flag for flag, value in simulated_only.items() if value is not None]
         if given:
             raise typer.BadParameter(f"{', '.join(given)} need(s) the simulation; a --connect run has no simulated "
@@ -120,7 +130,7 @@ def run(
                 media_probe(f"{file.name} seed {seed}", False, video, snapshots, plot, wm_svg) as probe:
             report = run_task(file, seed=seed, speech=schedule, speed=speed, realtime=interactive, max_time=max_time,
                               on_announce=said, scenario=scenario, demo=demo, library=library, force=force,
-                              on_note=note, robot=robot,
+                              on_note=note, robot=robot, faults=injected,
                               on_step=each_step(view.on_step if view is not None else None,
                                                 None if probe is None else probe.on_step))
     except TeachingRefused as refused:
@@ -134,6 +144,8 @@ def run(
     for problem in report.diagnostics:
         if problem.kind == "supervisor":
             stderr.print(f"warning: {problem.render()}")
+    if report.stalled is not None:
+        stderr.print(f"stopped: {report.stalled}")
     for taught in report.rounds:
         if taught.forced:
             failed = "; ".join(f"{v.name}: {v.detail}" for v in taught.verdicts if not v.passed)
@@ -152,6 +164,10 @@ def run(
             if not verdict.passed:
                 stdout.print(f"        likely cause: {cause.render() if cause else 'nothing recorded explains it'}")
         stdout.print("  order: " + ", ".join(report.order))
+        if report.limits is not None:
+            stdout.print(f"  limits: {report.limits.render()}")
+        for injected_fault in report.faults:
+            stdout.print(f"  fault {injected_fault.time:7.2f} s: {injected_fault.text}")
         if report.teaching_time:
             rounds = report.teaching_rounds
             spans = "" if len(rounds) < 2 else " in " + ", ".join(f"{a:.1f}-{b:.1f} s" for a, b in rounds)

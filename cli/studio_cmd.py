@@ -20,7 +20,7 @@ class StudioMode(StrEnum):
 
 def studio(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to teach or run.")],
-    seed: Annotated[int, typer.Option(help="Fixes object placement.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Fixes object placement.")] = 0,
     port: Annotated[int, typer.Option(help="The page's TCP port (the next free one if it is taken).")] = 8080,
     host: Annotated[str, typer.Option(help="The address to serve on; 0.0.0.0 opens the page to the network.")] = (
         "127.0.0.1"
@@ -35,7 +35,7 @@ def studio(
 ) -> None:
     """Serve FILE's robot on a web page: drag the arm by its handle, speak by buttons, watch the working memory."""
     from ktdsl.grammar.checker import load_valid_program
-    from ktdsl.robot.people.demo_script import load_script
+    from ktdsl.robot.people.fault_script import load_scenario
     from ktdsl.studio.live_session import Job
     from ktdsl.studio.server import StudioPage
 
@@ -49,7 +49,7 @@ def studio(
         if program.task is None or program.scene is None:
             raise KtError(f"{file}: the studio needs a `task` and a `scene`")
         if scenario is not None:
-            load_script(scenario)
+            load_scenario(scenario)  # a scenario may carry fault lines
     except KtError as error:
         raise fail(error) from None
     try:

@@ -45,7 +45,7 @@ def teach(
         Path | None,
         typer.Option(help="Save the simulated demonstration as a recording (.csv or .npz) for --replay."),
     ] = None,
-    seed: Annotated[int, typer.Option(help="Fixes object placement and the teacher's variability.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Fixes object placement and the teacher's variability.")] = 0,
     out: Annotated[
         Path | None,
         typer.Option(

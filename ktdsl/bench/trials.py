@@ -45,8 +45,23 @@ ASSETS = ("tasks", "scenes", "scenarios")
 REPO = Path(__file__).resolve().parents[2]
 
 
+class TrialSeeds:
+    """The protocol's seeds for a job dataclass with ``trial`` and the base ``seed`` S."""
+
+    trial: int
+    seed: int
+
+    @property
+    def run_seed(self) -> int:
+        return self.seed + self.trial
+
+    @property
+    def teach_seed(self) -> int:
+        return self.seed + self.trial + TEACH_SEED_OFFSET
+
+
 @dataclass(frozen=True)
-class Job:
+class Job(TrialSeeds):
     """One unit of one trial."""
 
     trial: int
@@ -61,14 +76,6 @@ class Job:
     """The runs' DMP speed-up; None keeps ``run_task``'s default."""
     robot: str | None = None
     """The arm profile to teach and run on; None keeps the task files' (``lwr`` unless they name one)."""
-
-    @property
-    def run_seed(self) -> int:
-        return self.seed + self.trial
-
-    @property
-    def teach_seed(self) -> int:
-        return self.seed + self.trial + TEACH_SEED_OFFSET
 
     @property
     def run_options(self) -> dict:

@@ -19,3 +19,7 @@ on say(i, add, Obj): assign(add(Obj)).
 
 % "I added water": the person has done it, so the ingredient is in (the post-condition of add(water)).
 on say(i, added, Obj): Obj.used.
+
+% A held object that slips out of the closed gripper (perception reports it `dropped`) is no longer
+% taken, and the hand is free again: the subtask that took it is allocated anew and runs again.
+on percept(dropped, Obj): ~Obj.taken, hand.free.

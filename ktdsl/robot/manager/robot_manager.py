@@ -34,6 +34,18 @@ from ktdsl.runtime.interface import ControlMode, Event, GripperEvent, Percept, S
 
 LIFTED_HEIGHT = 0.03
 """m above its resting height at which an object that the robot does not hold counts as lifted away."""
+FOLLOW_DISTANCE = 0.02
+"""m an object must move from where a near-object motion latched it before the motion's goal follows it."""
+FOLLOW_JUMP = 0.005
+"""m an object must move between two perception samples (0.15 m/s) for the move to be someone else's.
+
+A near-object motion follows its object only when it was moved quickly, by something else than the
+robot: a finger brushing the jar pushes it, and chasing that would push it further; a jar settling
+after its release creeps; a person's hand or a knock moves it fast, and then the DMP's goal moves
+with the object. Once the robot (arm, fingers, the object it holds) has touched the object during
+the motion, the goal stays latched."""
+UNSEEN_AFTER = 0.2
+"""Sim s without a fresh sample of an object before the robot reports it occluded (6 perception samples)."""
 
 
 @dataclass(frozen=True)
@@ -100,6 +112,11 @@ class SimRobotManager:
         self._pending_gripper: _GripperCommand | None = None
         self._gripper_done: str | None = None
         self._held: str | None = None
+        self._carried: str | None = None
+        """The object last seen between the closed fingers, until the gripper opens: a slip drops it."""
+        self._unseen: set[str] = set()
+        self._arm_bodies = _subtree(world.model, self.arm.base_body_id)
+        """The arm's bodies, gripper and fingers included: what the robot touches the world with."""
         # Where each object rests when the session starts: one lifted well above it by someone else (the
         # person's hand) is no longer available to the robot (paper Sect. 5.3).
         self._rest_height = {name: float(pose.pos[2]) for name, pose in self.perception.poses.items()}
@@ -117,6 +134,8 @@ class SimRobotManager:
         data, arm = self.world.data, self.arm
         if self.perception.update(self._held):
             self._held = self._grasped()
+            self._notice_dropped()
+            self._notice_unseen()
             self._notice_lifted()
             if self._segmenter is not None:
                 self._observe_demonstration()
@@ -181,9 +200,10 @@ class SimRobotManager:
         frame = primitive.frame
         if frame != "world" and frame not in self.world.objects:
             raise RobotError(f"primitive {name} is in the frame of {frame!r}; objects: {', '.join(self.world.objects)}")
-        # One framed on the object in the hand (setting it back down) aims where it was picked up.
-        aim = self._aim_pose if primitive.motion == "dmp" else self._perceived_pose
-        frame_pose = frame_pose_source(primitive, aim)
+        if primitive.motion == "dmp" and frame != "world":
+            frame_pose = self._near_object_frame(frame)
+        else:
+            frame_pose = frame_pose_source(primitive, self._perceived_pose)
         self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed)
         self._motion = name
 
@@ -266,6 +286,63 @@ class SimRobotManager:
             if not lifted:
                 self._resting_pose[name] = np.concatenate([pose.pos, pose.quat])
 
+    def _latched_pose(self, frame: str) -> Callable[[], np.ndarray]:
+        """Where ``frame`` was when the motion began, until something else than the robot moves it (see FOLLOW_JUMP)."""
+        latched = [self._perceived_pose(frame)]
+        previous = [latched[0]]
+        touched = [False]
+
+        def pose() -> np.ndarray:
+            seen = self._perceived_pose(frame)
+            if seen is previous[0] or touched[0]:
+                return latched[0]
+            jump = float(np.linalg.norm(seen[:3] - previous[0][:3]))
+            previous[0] = seen
+            touched[0] = self._touched_by_robot(frame)
+            if not touched[0] and jump > FOLLOW_JUMP \
+                    and float(np.linalg.norm(seen[:3] - latched[0][:3])) > FOLLOW_DISTANCE:
+                latched[0] = seen
+            return latched[0]
+
+        return pose
+
+    def _touched_by_robot(self, name: str) -> bool:
+        """Whether the arm, its gripper or the object it holds touches ``name`` now (from MuJoCo's contacts)."""
+        model, data = self.world.model, self.world.data
+        robot = set(self._arm_bodies)
+        if self._held is not None:
+            robot.add(self.world.body_id(self._held))
+        body = self.world.body_id(name)
+        b1 = model.geom_bodyid[data.contact.geom1]
+        b2 = model.geom_bodyid[data.contact.geom2]
+        other = np.concatenate([b2[b1 == body], b1[b2 == body]])
+        return bool(np.isin(other, list(robot)).any())
+
+    def _notice_dropped(self) -> None:
+        """Report a grasp lost with the gripper still closed (a slip) as a percept, and open the hand to re-grasp."""
+        if self._held is not None:
+            self._carried = self._held
+            return
+        gripper = self.gripper
+        if self._carried is None or gripper.command != "close" or gripper.state is not GripperState.CLOSED \
+                or gripper.holding:
+            return
+        dropped, self._carried = self._carried, None
+        self._events.append(Percept("dropped", dropped))
+        gripper.open()
+
+    def _notice_unseen(self) -> None:
+        """Report an object perception has had no fresh sample of for ``UNSEEN_AFTER`` s, and its return."""
+        now = self.now()
+        for name, pose in self.perception.poses.items():
+            unseen = pose.stale and now - pose.stamp >= UNSEEN_AFTER
+            if unseen and name not in self._unseen:
+                self._unseen.add(name)
+                self._events.append(Percept("occluded", name))
+            elif not pose.stale and name in self._unseen:
+                self._unseen.discard(name)
+                self._events.append(Percept("visible", name))
+
     def _perceived_pose(self, name: str) -> np.ndarray:
         """The pose whose goal frame holds ``name``'s goals: its own, or its reach frame if it is round.
 
@@ -284,9 +361,14 @@ class SimRobotManager:
         self._goal_frame_poses[name] = (pose, raw)
         return raw
 
-    def _aim_pose(self, name: str) -> np.ndarray:
-        """Where a near-object motion framed on ``name`` aims: the held object's pickup place, else as perceived."""
-        return self._resting_frame_pose(name) if name == self._held else self._perceived_pose(name)
+    def _near_object_frame(self, frame: str) -> Callable[[], np.ndarray]:
+        """Where a near-object motion framed on ``frame`` aims: for the object in the hand (setting it back
+        down), where it was picked up; for any other, where it was when the motion began, until someone
+        else moves it (:meth:`_latched_pose`)."""
+        if frame == self._held:
+            pickup = self._resting_frame_pose(frame)
+            return lambda: pickup
+        return self._latched_pose(frame)
 
     def _resting_frame_pose(self, name: str) -> np.ndarray:
         """The goal-frame pose of ``name`` where it was last seen at rest (for the held one: its pickup place)."""
@@ -354,6 +436,8 @@ class SimRobotManager:
             self._emit_segments(self._segmenter.gripper(self.now(), command))
         self._pending_gripper = _GripperCommand(name, command, self._near(), self._held)
         self._gripper_done = None
+        if command == "open":
+            self._carried = None
         if command == "close":
             self.gripper.close()
         else:
@@ -375,3 +459,12 @@ class SimRobotManager:
         twist = (reference.twist.reshape(2, 3) @ rotation).ravel()
         accel = (reference.accel.reshape(2, 3) @ rotation).ravel()
         return CartesianReference(pose, twist, accel)
+
+
+def _subtree(model: mujoco.MjModel, root: int) -> tuple[int, ...]:
+    """``root`` and every body below it."""
+    inside = {root}
+    for body in range(root + 1, model.nbody):
+        if model.body_parentid[body] in inside:
+            inside.add(body)
+    return tuple(sorted(inside))
