@@ -6,13 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ktdsl.robot.sim.arm import JOINTS, TORQUE_LIMITS, Arm
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.world import World
 
 
 @dataclass(frozen=True)
 class LimitReport:
-    """The worst moments of a run, against the LWR's limits."""
+    """The worst moments of a run, against the arm's limits (its profile's)."""
 
     peak_torque_ratio: float
     """max over steps and joints of |τ commanded| / τ_max (MuJoCo clamps at 1; above 1 the command saturated)."""
@@ -42,11 +42,12 @@ class LimitWatch:
     """Call :meth:`sample` after each control step; it reads the commanded torques and joint angles only."""
 
     def __init__(self, world: World) -> None:
-        self._arm = Arm(world.model, world.data)
+        self._arm = Arm(world.model, world.data, world.robot)
+        self._joints = world.robot.joints
         self._data = world.data
         ranges = world.model.jnt_range[self._arm.joint_ids]
         self._low, self._high = ranges[:, 0].copy(), ranges[:, 1].copy()
-        self._inverse_limits = 1.0 / TORQUE_LIMITS
+        self._inverse_limits = 1.0 / world.robot.torque_limits
         self._peak, self._peak_joint, self._peak_time = 0.0, 0, 0.0
         self._margin, self._margin_joint = np.inf, 0
 
@@ -62,5 +63,5 @@ class LimitWatch:
             self._margin, self._margin_joint = float(margins[j]), j
 
     def report(self) -> LimitReport:
-        return LimitReport(self._peak, JOINTS[self._peak_joint], self._peak_time, self._margin,
-                           JOINTS[self._margin_joint])
+        return LimitReport(self._peak, self._joints[self._peak_joint], self._peak_time, self._margin,
+                           self._joints[self._margin_joint])

@@ -24,7 +24,7 @@ from ktdsl.robot.people.fault_script import (
     Shove,
     Slip,
 )
-from ktdsl.robot.sim.arm import FINGERS, Arm
+from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.perception import Perception
 from ktdsl.robot.sim.world import World
 from ktdsl.runtime.interface import Speech
@@ -69,11 +69,11 @@ class FaultInjector:
                                   SourceLocation(unknown.location.path, unknown.location.line, column + 1),
                                   unknown.source_line)
         self.log: list[Injected] = []
-        self._arm = Arm(world.model, world.data)
+        self._arm = Arm(world.model, world.data, world.robot)
         # The shove pushes the body that carries the TCP, as the teacher's hand does.
         self._hand = int(world.model.site_bodyid[self._arm.tcp_site_id])
         self._fingers = [g for g in range(world.model.ngeom)
-                         if world.model.geom_bodyid[g] in {world.body_id(f) for f in FINGERS}]
+                         if world.model.geom_bodyid[g] in {world.body_id(f) for f in self._arm.finger_bodies}]
         self._finger_collision = world.model.geom_contype[self._fingers].copy(), \
             world.model.geom_conaffinity[self._fingers].copy()
         self._rng = np.random.default_rng([seed, 15])
