@@ -14,6 +14,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("ktdsl", "cli")
 RUNTIME_FORBIDDEN = {"mujoco", "pinocchio", "ktdsl.robot", "cli"}
 MAX_MODULES_PER_FOLDER = 12
+SMALL_FOLDER_TREES = (*PACKAGES, "tests")
+"""The trees whose every folder stays within ``MAX_MODULES_PER_FOLDER`` (tests too, so they can mirror the rooms)."""
 
 ROBOT_ROOMS = {
     "geometry": set(),
@@ -137,8 +139,8 @@ def test_robot_rooms_import_one_way():
 def test_no_folder_holds_more_than_12_modules():
     crowded = {
         str(folder.relative_to(ROOT)): count
-        for package in PACKAGES
-        for folder in [ROOT / package, *(ROOT / package).rglob("*")]
+        for tree in SMALL_FOLDER_TREES
+        for folder in [ROOT / tree, *(ROOT / tree).rglob("*")]
         if folder.is_dir() and (count := len(list(folder.glob("*.py")))) > MAX_MODULES_PER_FOLDER
     }
     assert crowded == {}

@@ -4,7 +4,7 @@ A forked process writes the task file's learned part (``write_back``, under the 
 ``kt teach`` does) and saves a CSV and an NPZ recording, over and over, alternating two versions of
 each; it is killed with SIGKILL at a seeded random moment. After each kill the files must be byte for
 byte one of the versions; the next writer (a fresh process) must get the lock and remove the temporary
-files a kill left behind. tests/cli/test_teach_crash.py kills real ``kt teach`` processes.
+files a kill left behind. tests/cli/runs/test_teach_crash.py kills real ``kt teach`` processes.
 """
 
 from __future__ import annotations

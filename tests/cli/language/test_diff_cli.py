@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from cli.main import app
 from tests.grammar.support import ROOT
-from tests.grammar.test_learned_diff import NEW, OLD
+from tests.grammar.formatting.test_learned_diff import NEW, OLD
 
 runner = CliRunner()
 

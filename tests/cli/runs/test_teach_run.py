@@ -19,7 +19,7 @@ from ktdsl.grammar.writeback import BEGIN_MARKER, END_MARKER
 from ktdsl.robot.learning.recording import Recording, save_recording
 from tests.scratch import copy_bundled
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 runner = CliRunner()
 
 

@@ -20,7 +20,7 @@ import pytest
 
 from tests.scratch import copy_bundled
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 HEADER = re.compile(r"^mode (\w+)\s+sim\s+([\d.]+) s\s+real time x ([\d.-]+)", re.MULTILINE)
 ANSWER_WITHIN = 0.2
 """Sim s between a typed line being heard and the robot's answer."""

@@ -8,7 +8,7 @@ from ktdsl.errors import KtError
 from ktdsl.grammar.checker import load_valid_program
 from ktdsl.grammar.params import Params
 
-POUR = Path(__file__).resolve().parents[2] / "tasks/pour.kt"
+POUR = Path(__file__).resolve().parents[3] / "tasks/pour.kt"
 
 
 def test_an_override_replaces_only_the_names_it_gives():

@@ -23,7 +23,7 @@ from ktdsl.grammar.checker import load_valid_program
 from ktdsl.grammar.writeback import BEGIN_MARKER
 from tests.scratch import copy_bundled
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 KILLS = 5
 
 

@@ -17,7 +17,7 @@ from ktdsl.grammar.parser import parse_text
 from tests.fuzzing import FUZZ, assert_clean, mutants
 from tests.scratch import copy_bundled
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 FILES = sorted((ROOT / "tasks").rglob("*.kt"))
 SOURCES = {str(path.relative_to(ROOT)): path.read_text() for path in FILES}
 EXAMPLES = 150

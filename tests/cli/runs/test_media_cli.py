@@ -11,7 +11,7 @@ from typer.testing import CliRunner, Result
 from cli.main import app
 from tests.scratch import copy_bundled
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 runner = CliRunner()
 
 

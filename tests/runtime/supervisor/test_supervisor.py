@@ -26,7 +26,7 @@ from tests.runtime.scenarios import (
     teach_pouring,
 )
 
-TASKS = Path(__file__).resolve().parents[2] / "tasks"
+TASKS = Path(__file__).resolve().parents[3] / "tasks"
 
 
 def dump(sup: Supervisor) -> str:
