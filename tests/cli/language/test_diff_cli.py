@@ -12,8 +12,8 @@ import pytest
 from typer.testing import CliRunner
 
 from cli.main import app
-from tests.grammar.support import ROOT
 from tests.grammar.formatting.test_learned_diff import NEW, OLD
+from tests.grammar.support import ROOT
 
 runner = CliRunner()
 
