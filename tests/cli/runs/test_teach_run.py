@@ -304,14 +304,16 @@ def test_a_demonstration_that_misses_its_expect_is_refused_unless_forced(tmp_pat
 @pytest.mark.slow
 def test_a_failed_run_names_its_likely_cause(lesson, tmp_path):
     scenario = tmp_path / "take_cup.scn"
-    scenario.write_text("at 14 hand take cup in 2.0\n")  # the person takes the cup away during the pour
+    # The person grabs the cup from under the pouring bottle. (Taken before the pour, at 14 s, the robot
+    # follows the moved cup and pours into it in the person's hand: a moved target is followed.)
+    scenario.write_text("at 19 hand take cup in 1.0\n")
     result, report = run_json(lesson.task, "--seed", 3, "--scenario", scenario)
     assert result.exit_code == 3
     failed = [v for v in report["verdicts"] if not v["passed"]]
     assert failed and all(v["cause"] is not None for v in failed)
     pushed = [d for d in report["diagnostics"] if d["kind"] == "pushed" and d["object"] == "cup"]
     assert pushed and "carried by" in pushed[0]["message"] and pushed[0]["segment"] == "noa5(cup)"
-    assert 14.0 <= pushed[0]["time"] <= 17.0
+    assert 19.0 <= pushed[0]["time"] <= 21.0
 
 
 @pytest.mark.slow
