@@ -1,4 +1,4 @@
-"""Reading a user's text file (script, recording): UTF-8, with a located error at the first bad byte."""
+"""Reading a user's text file (script, recording): UTF-8 with a located error at the first bad byte; its numbers."""
 
 from __future__ import annotations
 
@@ -29,3 +29,12 @@ def read_text(path: str | Path, what: str) -> str:
             SourceLocation(str(path), line, column),
             source,
         ) from None
+
+
+def is_number(word: str) -> bool:
+    """Whether a word of such a file reads as a number (``float`` accepts it)."""
+    try:
+        float(word)
+    except ValueError:
+        return False
+    return True

@@ -26,7 +26,7 @@ import numpy as np
 
 from ktdsl.atomic_file import atomic_write_bytes
 from ktdsl.errors import KtSyntaxError, RobotError, SourceLocation
-from ktdsl.text_file import read_text
+from ktdsl.text_file import is_number, read_text
 
 POSE_FIELDS = ("x", "y", "z", "qw", "qx", "qy", "qz")
 
@@ -151,7 +151,7 @@ def _load_csv(path: Path) -> Recording:
             values.append([float(cell) for cell in row[:width]])
             value_lines.append(number)
         except ValueError:
-            column = next(i for i, cell in enumerate(row[:width]) if not _is_float(cell))
+            column = next(i for i, cell in enumerate(row[:width]) if not is_number(cell))
             raise fail(number, 1, f"column '{header[column]}' has '{row[column]}', which is not a number") from None
         if has_say and row[-1].strip():
             speech.append((values[-1][0], row[-1].strip()))
@@ -169,14 +169,6 @@ def _load_csv(path: Path) -> Recording:
         object_poses=object_poses,
         speech=tuple(speech),
     )
-
-
-def _is_float(cell: str) -> bool:
-    try:
-        float(cell)
-    except ValueError:
-        return False
-    return True
 
 
 def save_recording(path: str | Path, recording: Recording) -> None:

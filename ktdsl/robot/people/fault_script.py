@@ -12,7 +12,7 @@ from pathlib import Path
 
 from ktdsl.errors import KtError, KtSyntaxError, SourceLocation
 from ktdsl.robot.people.demo_script import DemoScript, Vec3, _Line, _tokens, parse_script
-from ktdsl.text_file import read_text
+from ktdsl.text_file import is_number, read_text
 
 
 @dataclass(frozen=True)
@@ -104,15 +104,7 @@ def is_fault_line(tokens: list[str]) -> bool:
         return False
     if tokens[0] != "move":
         return True
-    return len(tokens) > 1 and not _is_number(tokens[1])
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
+    return len(tokens) > 1 and not is_number(tokens[1])
 
 
 def _time(c: _Line, what: str) -> float:
