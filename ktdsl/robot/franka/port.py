@@ -21,7 +21,7 @@ from ktdsl.robot.franka.braking import Braking
 from ktdsl.robot.franka.poses import PoseSnapshot, PoseSource
 from ktdsl.robot.geometry.frames import reach_pose
 from ktdsl.robot.geometry.rotations import pose_to_se3, se3_to_pose
-from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source
+from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source, motion_done
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.runtime.interface import ControlMode, Event, GripperEvent, Speech
 
@@ -149,10 +149,9 @@ class FrankaPort:
     def segment_done(self, name: str) -> bool:
         if name == self._gripper_done:
             return True
-        if name != self._motion or self._player is None:
-            return False
-        done = self._player.past_duration and self._player.done(self._tcp, self._twist)
+        done = motion_done(name, self._motion, self._player, lambda: self._tcp, lambda: self._twist)
         if done:
+            assert self._player is not None
             tcp = self._tcp[:3]
             self.reached.append((self._now, name, float(np.linalg.norm(self._player.goal()[:3] - tcp)),
                                  float(np.linalg.norm(self._player.reference.pose[:3] - tcp))))

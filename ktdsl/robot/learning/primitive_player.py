@@ -59,6 +59,21 @@ def frame_pose_source(primitive: Primitive, pose_of: Callable[[str], ArrayLike])
     return lambda: pose_of(frame)
 
 
+def motion_done(
+    name: str,
+    playing: str | None,
+    player: PrimitivePlayer | None,
+    tcp_pose: Callable[[], ArrayLike],
+    tcp_twist: Callable[[], ArrayLike],
+) -> bool:
+    """A port's ``segment_done`` of a motion: ``player`` plays ``name`` (it was dispatched as ``playing``), and is done.
+
+    The TCP's pose and twist are only asked for once the player is past its duration: the supervisor asks
+    at every tick, and they are only worth making once it may be done.
+    """
+    return name == playing and player is not None and player.past_duration and player.done(tcp_pose(), tcp_twist())
+
+
 class Reference(NamedTuple):
     """What the Cartesian impedance controller tracks at one control step (world frame)."""
 

@@ -22,7 +22,7 @@ from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.robot.geometry.frames import reach_pose
 from ktdsl.robot.geometry.rotations import pose_to_se3, se3_to_pose
-from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source
+from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source, motion_done
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
 from ktdsl.robot.manager.levelling import BeforeHold, Levelling, before_hold
@@ -210,10 +210,7 @@ class SimRobotManager:
     def segment_done(self, name: str) -> bool:
         if name == self._gripper_done:
             return True
-        if name != self._motion or self._player is None:
-            return False
-        # The supervisor asks at every tick; the TCP's pose and twist are only worth making once it may be done.
-        return self._player.past_duration and self._player.done(self.tcp_pose(), self.tcp_twist())
+        return motion_done(name, self._motion, self._player, self.tcp_pose, self.tcp_twist)
 
     def announce(self, text: str) -> None:
         said = Announcement(self.now(), text)
