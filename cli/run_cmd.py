@@ -22,6 +22,15 @@ PosesOption = Annotated[
                       "(default: the scene's placement under --seed, objects not physical)."),
 ]
 """``--poses`` of ``kt run`` and ``kt teach`` on a connected arm (docs/franka.md)."""
+LibraryOption = Annotated[
+    Path | None,
+    typer.Option(help="An included file to learn into instead of FILE, so other tasks re-use the skills."),
+]
+"""``--library`` of ``kt teach`` and of ``kt run``, which teaches when the robot asks (``--demo``)."""
+ForceOption = Annotated[
+    bool, typer.Option("--force", help="Store what is taught even if it fails its expects (with a warning).")
+]
+"""``--force`` of ``kt teach`` and of ``kt run`` (a teaching round, with ``--demo``)."""
 
 
 class RunFormat(StrEnum):
@@ -47,9 +56,7 @@ def run(
     demo: Annotated[
         Path | None, typer.Option(help="A demonstration the simulated teacher gives when the robot asks for help.")
     ] = None,
-    library: Annotated[
-        Path | None, typer.Option(help="An included file to learn into, instead of FILE, if the robot is taught.")
-    ] = None,
+    library: LibraryOption = None,
     video: VideoOption = None,
     snapshots: SnapshotsOption = None,
     plot: PlotOption = None,
@@ -58,9 +65,7 @@ def run(
         LiveMode,
         typer.Option(help="On a terminal: a status view (status), the whole WM tree (tree), or plain lines (off)."),
     ] = LiveMode.status,
-    force: Annotated[
-        bool, typer.Option("--force", help="With --demo: store a teaching round even if it fails its expects.")
-    ] = False,
+    force: ForceOption = False,
     connect: Annotated[
         str | None, typer.Option(help="Run on a real Franka (or franky-sim) at franka://HOST instead of simulating.")
     ] = None,

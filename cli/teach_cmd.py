@@ -11,7 +11,7 @@ import typer
 from cli.console import fail, note, stderr, stdout
 from cli.media_options import SnapshotsOption, VideoOption, WMSvgOption, media_probe
 from cli.robots.option import RobotOption
-from cli.run_cmd import PosesOption
+from cli.run_cmd import ForceOption, LibraryOption, PosesOption
 from ktdsl.errors import KtError
 
 if TYPE_CHECKING:
@@ -53,9 +53,7 @@ def teach(
             "written, so they resolve from the new place)."
         ),
     ] = None,
-    library: Annotated[
-        Path | None, typer.Option(help="An included file to learn into, so other tasks re-use the skills.")
-    ] = None,
+    library: LibraryOption = None,
     fresh: Annotated[
         bool, typer.Option("--fresh", help="Ignore skills learned in included files: teach everything anew.")
     ] = False,
@@ -66,9 +64,7 @@ def teach(
     live: Annotated[
         bool, typer.Option("--live/--no-live", help="On a terminal, a live view of what is being recorded.")
     ] = True,
-    force: Annotated[
-        bool, typer.Option("--force", help="Store the demonstration even if it fails its expects (with a warning).")
-    ] = False,
+    force: ForceOption = False,
     connect: Annotated[
         str | None, typer.Option(help="Guide a real Franka (or franky-sim) at franka://HOST and teach from that.")
     ] = None,
