@@ -11,7 +11,7 @@ from ktdsl.grammar.params import Params
 from ktdsl.robot.geometry.frames import Frame
 from ktdsl.robot.geometry.rotations import matrix_to_quat
 from ktdsl.robot.learning.pose_dmp import PoseDMP
-from ktdsl.robot.learning.primitive_player import PrimitivePlayer
+from ktdsl.robot.learning.primitive_player import PrimitivePlayer, motion_done
 from ktdsl.robot.learning.segmentation import Segmenter
 
 DT = 0.002
@@ -128,6 +128,28 @@ def test_done_needs_the_goal_and_stillness():
     assert not player.done(at_goal + [0.02, 0, 0, 0, 0, 0, 0], np.zeros(6))
     turned = np.concatenate([at_goal[:3], matrix_to_quat(pin.exp3(np.array([0.0, 0.0, 0.2])))])
     assert not player.done(turned, np.zeros(6))
+
+
+def test_motion_done_answers_for_the_playing_motion_and_reads_the_tcp_only_once_it_may_be_done():
+    t = np.linspace(0.0, 1.0, 101)
+    poses = np.hstack([np.stack([0.1 * minimum_jerk(t), 0 * t, 0 * t], axis=1), np.tile([1.0, 0, 0, 0], (len(t), 1))])
+    player = PrimitivePlayer(PoseDMP.fit(t, poses).to_primitive(HEAD), None, poses[0], Params())
+    reads = []
+
+    def tcp_pose():
+        reads.append("pose")
+        return poses[-1]
+
+    def still():
+        return np.zeros(6)
+
+    assert not motion_done("noa2", "noa2", player, tcp_pose, still)  # before its duration: not even asked
+    assert not motion_done("noa2", "noa2", None, tcp_pose, still)
+    assert reads == []
+    play(player, 1.5)
+    assert motion_done("noa2", "noa2", player, tcp_pose, still)
+    assert not motion_done("foa1", "noa2", player, tcp_pose, still)  # another segment than the one playing
+    assert reads == ["pose"]
 
 
 def test_a_motion_held_back_by_contact_is_done_once_its_set_point_arrived_and_the_arm_settled():
