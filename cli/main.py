@@ -10,6 +10,7 @@ from cli.robots import list_cmd as robots_cmd
 from cli.run_cmd import run
 from cli.studio_cmd import studio
 from cli.teach_cmd import teach
+from ktdsl.blas_threads import use_one_blas_thread
 
 app = typer.Typer(
     name="kt",
@@ -34,6 +35,7 @@ app.command()(studio)
 @app.callback()
 def main() -> None:
     """Teach a robot structured tasks by one kinesthetic demonstration, then run them."""
+    use_one_blas_thread()
 
 
 if __name__ == "__main__":

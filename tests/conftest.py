@@ -10,7 +10,11 @@ import os
 
 import pytest
 
+from ktdsl.blas_threads import use_one_blas_thread
+
 os.environ.setdefault("MUJOCO_GL", "egl")
+# The same BLAS threading as the kt command, so forked bench jobs behave as they do there.
+use_one_blas_thread()
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
