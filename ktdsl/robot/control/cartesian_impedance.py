@@ -7,8 +7,14 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
+from numpy.linalg import _umath_linalg
 
+from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
+
+_EIGH = _umath_linalg.eigh_lo
+"""The LAPACK routine behind ``np.linalg.eigh`` (same call, same bits), without its ~3 µs of argument checks per
+physics step; a failure to converge, which ``eigh`` raises, shows as NaN and is checked in :meth:`torque_at`."""
 
 
 class CartesianReference(NamedTuple):
@@ -94,7 +100,9 @@ class CartesianImpedance:
         jac_t = jac.T
         jm_inv = jac @ state.mass_inv
         sqrt_k_column = self._sqrt_k_column
-        omega2, modes = np.linalg.eigh(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k)
+        omega2, modes = _EIGH(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k, signature="d->dd")
+        if omega2[0] != omega2[0]:
+            raise RobotError(f"The task-space inertia's eigen-decomposition did not converge at q = {q.tolist()}")
         omega2 = np.maximum(omega2, self._min_omega2, out=omega2)
         k_modes = sqrt_k_column * modes
         k_modes_t = k_modes.T

@@ -23,14 +23,27 @@ DROP_MARGIN = 0.02
 
 def points_inside(world: World, points: np.ndarray, vessel: str = "cup") -> np.ndarray:
     """Which world points, shape (n, 3), are inside ``vessel``'s inner cylinder; returns shape (n,) bool."""
-    site = world.site_id(f"{vessel}_inside")
-    model, data = world.model, world.data
-    if model.site_type[site] != mujoco.mjtGeom.mjGEOM_CYLINDER:
-        raise RobotError(f"site '{vessel}_inside' must be a cylinder")
-    radius, half_height = model.site_size[site][:2]
-    # Site frame: origin at the cylinder's centre, z along its axis (xmat is row-major world-from-site).
-    local = (np.atleast_2d(points) - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
-    return (np.hypot(local[:, 0], local[:, 1]) <= radius) & (np.abs(local[:, 2]) <= half_height)
+    return VesselInside(world, vessel)(np.atleast_2d(points))
+
+
+class VesselInside:
+    """:func:`points_inside` for one vessel, with its site looked up once: a judge asks at every physics step,
+    and a site's lookup by name costs more than the test itself."""
+
+    def __init__(self, world: World, vessel: str = "cup"):
+        site = world.site_id(f"{vessel}_inside")
+        if world.model.site_type[site] != mujoco.mjtGeom.mjGEOM_CYLINDER:
+            raise RobotError(f"site '{vessel}_inside' must be a cylinder")
+        self._radius, self._half_height = world.model.site_size[site][:2]
+        # Views into the simulator's state: they follow the vessel as it moves.
+        self._centre = world.data.site_xpos[site]
+        self._frame = world.data.site_xmat[site].reshape(3, 3)
+
+    def __call__(self, points: np.ndarray) -> np.ndarray:
+        """Which world points, shape (n, 3), are inside; returns shape (n,) bool."""
+        # Site frame: origin at the cylinder's centre, z along its axis (xmat is row-major world-from-site).
+        local = (points - self._centre) @ self._frame
+        return (np.hypot(local[:, 0], local[:, 1]) <= self._radius) & (np.abs(local[:, 2]) <= self._half_height)
 
 
 def where_in_vessel(world: World, point: np.ndarray, vessel: str = "cup") -> tuple[float, float, float, float]:
@@ -98,19 +111,19 @@ class StirJudge:
 
     def __init__(self, world: World, tip_site: str = "spoon_tip", vessel: str = "cup"):
         self._world = world
-        self._tip = world.site_id(tip_site)
-        self._vessel = vessel
-        world.site_id(f"{vessel}_inside")
+        self._tip = world.data.site_xpos[world.site_id(tip_site)]
+        """A view of the tip's position in the simulator's state."""
+        self._inside_vessel = VesselInside(world, vessel)
         self._times: list[float] = []
         self._points: list[np.ndarray] = []
         self._inside: list[bool] = []
 
     def sample(self) -> None:
         """Record the tip's current position."""
-        point = self._world.data.site_xpos[self._tip].copy()
+        point = self._tip.copy()
         self._times.append(float(self._world.data.time))
         self._points.append(point)
-        self._inside.append(bool(points_inside(self._world, point, self._vessel)[0]))
+        self._inside.append(bool(self._inside_vessel(point[None])[0]))
 
     def path_inside(self, window: float | None = None) -> float:
         """Path length, m, travelled with both ends of a step inside the vessel, over the last ``window`` s."""

@@ -50,17 +50,21 @@ class LimitWatch:
         self._inverse_limits = 1.0 / world.robot.torque_limits
         self._peak, self._peak_joint, self._peak_time = 0.0, 0, 0.0
         self._margin, self._margin_joint = np.inf, 0
+        # It runs at every physics step: views into the simulator's state and scratch arrays, made once.
+        self._tau, self._q = self._arm.tau, self._arm.q
+        self._ratios, self._margins, self._to_high = np.empty(7), np.empty(7), np.empty(7)
 
     def sample(self) -> None:
-        ratios = np.abs(self._arm.tau) * self._inverse_limits
-        k = int(ratios.argmax())
-        if ratios[k] > self._peak:
-            self._peak, self._peak_joint, self._peak_time = float(ratios[k]), k, float(self._data.time)
-        q = self._arm.q
-        margins = np.minimum(q - self._low, self._high - q)
-        j = int(margins.argmin())
-        if margins[j] < self._margin:
-            self._margin, self._margin_joint = float(margins[j]), j
+        ratios = np.multiply(np.abs(self._tau, out=self._ratios), self._inverse_limits, out=self._ratios)
+        peak = ratios.max()
+        if peak > self._peak:
+            self._peak, self._peak_joint, self._peak_time = float(peak), int(ratios.argmax()), float(self._data.time)
+        q = self._q
+        margins = np.minimum(np.subtract(q, self._low, out=self._margins),
+                             np.subtract(self._high, q, out=self._to_high), out=self._margins)
+        least = margins.min()
+        if least < self._margin:
+            self._margin, self._margin_joint = float(least), int(margins.argmin())
 
     def report(self) -> LimitReport:
         return LimitReport(self._peak, self._joints[self._peak_joint], self._peak_time, self._margin,
