@@ -55,16 +55,17 @@ class LimitWatch:
         self._ratios, self._margins, self._to_high = np.empty(7), np.empty(7), np.empty(7)
 
     def sample(self) -> None:
+        # argmax, a C method, not max: ndarray.max goes through Python-level wrappers.
         ratios = np.multiply(np.abs(self._tau, out=self._ratios), self._inverse_limits, out=self._ratios)
-        peak = ratios.max()
-        if peak > self._peak:
-            self._peak, self._peak_joint, self._peak_time = float(peak), int(ratios.argmax()), float(self._data.time)
+        k = ratios.argmax()
+        if ratios[k] > self._peak:
+            self._peak, self._peak_joint, self._peak_time = float(ratios[k]), int(k), float(self._data.time)
         q = self._q
         margins = np.minimum(np.subtract(q, self._low, out=self._margins),
                              np.subtract(self._high, q, out=self._to_high), out=self._margins)
-        least = margins.min()
-        if least < self._margin:
-            self._margin, self._margin_joint = float(least), int(margins.argmin())
+        j = margins.argmin()
+        if margins[j] < self._margin:
+            self._margin, self._margin_joint = float(margins[j]), int(j)
 
     def report(self) -> LimitReport:
         return LimitReport(self._peak, self._joints[self._peak_joint], self._peak_time, self._margin,

@@ -115,8 +115,9 @@ class SimRobotManager:
         self._carried: str | None = None
         """The object last seen between the closed fingers, until the gripper opens: a slip drops it."""
         self._unseen: set[str] = set()
-        self._arm_bodies = _subtree(world.model, self.arm.base_body_id)
-        """The arm's bodies, gripper and fingers included: what the robot touches the world with."""
+        self._arm_body_mask = np.zeros(world.model.nbody, dtype=bool)
+        """Per body id: one of the arm's bodies, gripper and fingers included (what the robot touches things with)."""
+        self._arm_body_mask[list(_subtree(world.model, self.arm.base_body_id))] = True
         # Where each object rests when the session starts: one lifted well above it by someone else (the
         # person's hand) is no longer available to the robot (paper Sect. 5.3).
         self._rest_height = {name: float(pose.pos[2]) for name, pose in self.perception.poses.items()}
@@ -309,14 +310,13 @@ class SimRobotManager:
     def _touched_by_robot(self, name: str) -> bool:
         """Whether the arm, its gripper or the object it holds touches ``name`` now (from MuJoCo's contacts)."""
         model, data = self.world.model, self.world.data
-        robot = set(self._arm_bodies)
-        if self._held is not None:
-            robot.add(self.world.body_id(self._held))
         body = self.world.body_id(name)
         b1 = model.geom_bodyid[data.contact.geom1]
         b2 = model.geom_bodyid[data.contact.geom2]
         other = np.concatenate([b2[b1 == body], b1[b2 == body]])
-        return bool(np.isin(other, list(robot)).any())
+        if self._arm_body_mask[other].any():
+            return True
+        return self._held is not None and bool((other == self.world.body_id(self._held)).any())
 
     def _notice_dropped(self) -> None:
         """Report a grasp lost with the gripper still closed (a slip) as a percept, and open the hand to re-grasp."""
