@@ -19,9 +19,10 @@ class GravityCompensation:
 
     def __init__(self, model: ArmModel):
         self.model = model
+        self._torque_high = model.profile.torque_limits
+        self._torque_low = -self._torque_high
 
     def torque(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), for joint angles ``q`` and velocities ``dq`` (shape (7,))."""
         tau = self.model.gravity(q)
-        limits = self.model.profile.torque_limits
-        return np.minimum(np.maximum(tau, -limits, out=tau), limits, out=tau)
+        return np.minimum(np.maximum(tau, self._torque_low, out=tau), self._torque_high, out=tau)
