@@ -41,10 +41,10 @@ class ArmState(NamedTuple):
     """TCP Jacobian, shape (6, 7), LOCAL_WORLD_ALIGNED."""
     dj_dq: np.ndarray
     """The bias acceleration J̇·dq of the TCP (classical, LOCAL_WORLD_ALIGNED), shape (6,)."""
-    mass: np.ndarray
-    """Joint-space mass matrix including armature, shape (7, 7), symmetric."""
-    mass_inv: np.ndarray
-    """Its inverse, shape (7, 7), symmetric."""
+    mass: np.ndarray | None
+    """Joint-space mass matrix including armature, shape (7, 7), symmetric; ``None`` unless asked for (``masses``)."""
+    mass_inv: np.ndarray | None
+    """Its inverse, shape (7, 7), symmetric; ``None`` unless asked for (``masses``)."""
     nle: np.ndarray
     """Coriolis, centrifugal and gravity torques C(q, dq)·dq + g(q), N·m, shape (7,)."""
 
@@ -124,14 +124,14 @@ class ArmModel:
         """Mass matrix M(q) including armature, shape (7, 7), symmetric."""
         return _symmetric(pin.crba(self.model, self.data, q))
 
-    def state(self, q: np.ndarray, dq: np.ndarray) -> ArmState:
-        """Pose, twist, Jacobian, J̇·dq, M and nle at (q, dq), shapes (7,), in one pass."""
+    def state(self, q: np.ndarray, dq: np.ndarray, masses: bool = True) -> ArmState:
+        """Pose, twist, Jacobian, J̇·dq, nle, and M and M⁻¹ if ``masses``, at (q, dq), shapes (7,), in one pass."""
         model, data, frame = self.model, self.data, self.tcp_frame
         pin.computeAllTerms(model, data, q, dq)
         jac = pin.getFrameJacobian(model, data, frame, LWA)
-        mass = _symmetric(data.M)
+        mass = _symmetric(data.M) if masses else None
         nle = data.nle.copy()
-        mass_inv = _symmetric(pin.computeMinverse(model, data, q))
+        mass_inv = _symmetric(pin.computeMinverse(model, data, q)) if masses else None
         # A zero-acceleration pass leaves exactly J̇·dq in the frame's classical acceleration.
         pin.forwardKinematics(model, data, q, dq, self._zero)
         pose = pin.updateFramePlacement(model, data, frame)

@@ -12,6 +12,12 @@ from numpy.linalg import _umath_linalg
 from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
 
+DESIGN_PERIOD = 0.01
+"""s between two designs of Λ, D and Nᵀ: the supervisor's tick, 5 physics steps of 2 ms. In that time
+the arm moves its joints by at most ~0.01 rad, and Λ(q) changes by under 1 %."""
+_SLACK = 1e-9
+"""s: sim times are sums of 2 ms steps, so a period of 5 steps may end a rounding error early."""
+
 _EIGH = _umath_linalg.eigh_lo
 """The LAPACK routine behind ``np.linalg.eigh`` (same call, same bits), without its ~3 µs of argument checks per
 physics step; a failure to converge, which ``eigh`` raises, shows as NaN and is checked in :meth:`torque_at`."""
@@ -52,13 +58,27 @@ class ImpedanceGains:
     this fast, which bounds Λ and D."""
 
 
+class TaskSpaceDesign(NamedTuple):
+    """The configuration-dependent gains of the law at one q: they change with the arm's pose, far slower
+    than the 2 ms physics step, so they are made at the supervisor's rate (:data:`DESIGN_PERIOD`)."""
+
+    inertia: np.ndarray
+    """Λ(q), task-space inertia, shape (6, 6), bounded by ``min_mode_frequency``."""
+    damping: np.ndarray
+    """D(q), shape (6, 6), critical damping of every mode of (K, Λ)."""
+    projector_t: np.ndarray
+    """Nᵀ(q) = I − Jᵀ·Λ·J·M⁻¹, shape (7, 7), the dynamically consistent null-space projector."""
+    posture_damping: np.ndarray
+    """D₀(q), N·m·s/rad, shape (7,), from the diagonal of M(q)."""
+
+
 class CartesianImpedance:
     """τ = Jᵀ[Λ(a_d − J̇q̇) + K·e + D·ė] + C(q, q̇)q̇ + g(q) + Nᵀτ₀, saturated at the torque limits.
 
     With this law the closed-loop task-space error obeys Λ·ë + D·ė + K·e = 0. D is designed by double
     diagonalisation of (K, Λ), which damps each eigen-mode of that coupled spring-mass system with
     exactly the ratio ζ: with S = K^½·J·M⁻¹·Jᵀ·K^½ = V·diag(ω²)·Vᵀ (ω the modal frequencies),
-    Λ = K^½·V·diag(ω⁻²)·Vᵀ·K^½ and D = 2ζ·K^½·V·diag(ω⁻¹)·Vᵀ·K^½ — one 6×6 eigh per step. The orientation error is
+    Λ = K^½·V·diag(ω⁻²)·Vᵀ·K^½ and D = 2ζ·K^½·V·diag(ω⁻¹)·Vᵀ·K^½ — one 6×6 eigh per design. The orientation error is
     log3(R_d·Rᵀ), the rotation vector taking the TCP to the set-point in base-aligned axes. Nᵀ =
     I − Jᵀ·Λ·J·M⁻¹ is the dynamically consistent null-space projector, so the posture torque τ₀ =
     K₀(q₀ − q) − D₀q̇ produces no TCP acceleration.
@@ -67,9 +87,17 @@ class CartesianImpedance:
     ----------
     gains : default the profile's stiffness with the damping and posture terms of :class:`ImpedanceGains`.
     posture : q₀, rad, shape (7,); default the profile's ``home_q``.
+    design_period : s between two designs of Λ, D and Nᵀ (the eigh and the inverse mass matrix), when
+        :meth:`torque` is given the time; the error, J, J̇·dq and C·dq + g are those of every step.
     """
 
-    def __init__(self, model: ArmModel, gains: ImpedanceGains | None = None, posture: np.ndarray | None = None):
+    def __init__(
+        self,
+        model: ArmModel,
+        gains: ImpedanceGains | None = None,
+        posture: np.ndarray | None = None,
+        design_period: float = DESIGN_PERIOD,
+    ):
         self.model = model
         profile = model.profile
         default = ImpedanceGains(profile.translational_stiffness, profile.rotational_stiffness)
@@ -86,16 +114,29 @@ class CartesianImpedance:
         self._torque_high = model.profile.torque_limits
         self._torque_low = -self._torque_high
         self._error = np.empty(6)
+        self.design_period = design_period
+        self.design: TaskSpaceDesign | None = None
+        """The last design; :meth:`torque` makes it."""
+        self._designed_at = -float("inf")
 
-    def torque(self, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
-        """Joint torques, N·m, shape (7,), at ``q``, ``dq`` (shape (7,)) to track ``reference``."""
-        return self.torque_at(self.model.state(q, dq), q, dq, reference)
+    def torque(
+        self, q: np.ndarray, dq: np.ndarray, reference: CartesianReference, t: float | None = None
+    ) -> np.ndarray:
+        """Joint torques, N·m, shape (7,), at ``q``, ``dq`` (shape (7,)) to track ``reference``.
 
-    def torque_at(self, state: ArmState, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
-        """As :meth:`torque`, from an :class:`ArmState` already computed at (q, dq)."""
-        # This runs at every physics step, where each NumPy call costs more than its arithmetic: the
-        # constants are made once in __init__, and the error is inlined.
-        k_posture = self.gains.nullspace_stiffness
+        ``t``: the time, s; with it the design (Λ, D, Nᵀ, D₀) is made again only every ``design_period`` s
+        (and whenever ``t`` leaves the period, e.g. a new run); without it, at every call: the exact law.
+        """
+        fresh = t is None or not self._designed_at <= t < self._designed_at + self.design_period - _SLACK
+        state = self.model.state(q, dq, masses=fresh)
+        if fresh:
+            self.design = self.design_at(state, q)
+            self._designed_at = -float("inf") if t is None else t
+        return self.torque_at(state, q, dq, reference)
+
+    def design_at(self, state: ArmState, q: np.ndarray) -> TaskSpaceDesign:
+        """Λ(q), D(q), Nᵀ(q) and D₀(q) from an :class:`ArmState` computed with its mass matrices."""
+        assert state.mass is not None and state.mass_inv is not None
         jac = state.jacobian
         jac_t = jac.T
         jm_inv = jac @ state.mass_inv
@@ -108,19 +149,26 @@ class CartesianImpedance:
         k_modes_t = k_modes.T
         lam = (k_modes / omega2) @ k_modes_t
         damping = (k_modes * (self._two_zeta / np.sqrt(omega2, out=omega2))) @ k_modes_t
+        d_posture = self._two_zeta_posture * np.sqrt(self.gains.nullspace_stiffness * state.mass.diagonal())
+        projector_t = self._eye7 - jac_t @ (lam @ jm_inv)
+        return TaskSpaceDesign(lam, damping, projector_t, d_posture)
 
+    def torque_at(self, state: ArmState, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
+        """As :meth:`torque`, from an :class:`ArmState` already computed at (q, dq), with the last :attr:`design`."""
+        # This runs at every physics step, where each NumPy call costs more than its arithmetic: the
+        # constants are made once in __init__, and the error is inlined.
+        design = self.design
+        assert design is not None, "torque_at needs a design: call torque first"
         # The pose error [p_d − p, log3(R_d·Rᵀ)], base-aligned axes.
         pose, target = state.pose, reference.pose
         error = self._error
         error[:3] = target.translation - pose.translation
         error[3:] = pin.log3(target.rotation @ pose.rotation.T)
-        wrench = lam @ (reference.accel - state.dj_dq)
+        wrench = design.inertia @ (reference.accel - state.dj_dq)
         wrench += self.stiffness * error
-        wrench += damping @ (reference.twist - state.twist)
-        d_posture = self._two_zeta_posture * np.sqrt(k_posture * state.mass.diagonal())
-        tau_posture = k_posture * (self.posture - q) - d_posture * dq
-        projector_t = self._eye7 - jac_t @ (lam @ jm_inv)
-        tau = jac_t @ wrench
+        wrench += design.damping @ (reference.twist - state.twist)
+        tau_posture = self.gains.nullspace_stiffness * (self.posture - q) - design.posture_damping * dq
+        tau = state.jacobian.T @ wrench
         tau += state.nle
-        tau += projector_t @ tau_posture
+        tau += design.projector_t @ tau_posture
         return np.minimum(np.maximum(tau, self._torque_low, out=tau), self._torque_high, out=tau)

@@ -81,18 +81,18 @@ class ModeSwitch:
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), at time ``t`` for joint state ``q``, ``dq`` (shape (7,))."""
-        tau = self._law(self._mode, self.reference, q, dq)
+        tau = self._law(self._mode, self.reference, t, q, dq)
         s = (t - self._switch_time) / self.blend_time if self.blend_time > 0 else 1.0
         self._blending = self._previous is not None and s < 1.0
         if not self._blending:
             return tau
         alpha = _smoothstep(s)
-        before = self._law(self._previous, self._previous_reference, q, dq)
+        before = self._law(self._previous, self._previous_reference, t, q, dq)
         return alpha * tau + (1.0 - alpha) * before
 
     def _law(
-        self, mode: ControlMode | None, reference: CartesianReference | None, q: np.ndarray, dq: np.ndarray
+        self, mode: ControlMode | None, reference: CartesianReference | None, t: float, q: np.ndarray, dq: np.ndarray
     ) -> np.ndarray:
         if mode is ControlMode.TEACH or reference is None:
             return self.gravity.torque(q, dq)
-        return self.impedance.torque(q, dq, reference)
+        return self.impedance.torque(q, dq, reference, t)

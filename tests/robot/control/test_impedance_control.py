@@ -3,6 +3,7 @@
 import mujoco
 import numpy as np
 import pinocchio as pin
+import pytest
 
 from ktdsl.robot.arms.lwr import LWR
 from ktdsl.robot.control.arm_model import ArmModel
@@ -43,7 +44,8 @@ def circle(centre: np.ndarray, rotation: np.ndarray, radius: float, speed: float
     return reference
 
 
-def test_tracks_a_0_2_m_per_s_circle_within_3_mm_rms():
+@pytest.mark.parametrize("timed", [False, True], ids=["designed every step", "designed every 10 ms"])
+def test_tracks_a_0_2_m_per_s_circle_within_3_mm_rms(timed: bool):
     arm, model = make_arm()
     control = CartesianImpedance(model)
     start = model.fk(LWR.home_q)
@@ -53,7 +55,8 @@ def test_tracks_a_0_2_m_per_s_circle_within_3_mm_rms():
     errors, rotation_errors = np.zeros(steps), np.zeros(steps)
     peak_tau, peak_dq = np.zeros(7), np.zeros(7)
     for k in range(steps):
-        tau = control.torque(arm.q, arm.dq, reference(arm.data.time))
+        t = arm.data.time
+        tau = control.torque(arm.q, arm.dq, reference(t), t if timed else None)
         arm.apply(tau)
         step(arm)
         target, pose = reference(arm.data.time).pose, arm.tcp_pose_base()
@@ -138,3 +141,26 @@ def test_singular_straight_arm_stays_finite():
     target = CartesianReference.hold(pin.SE3(up.rotation, up.translation + [0, 0, 0.05]))
     tau = control.torque(np.zeros(7), np.zeros(7), target)
     assert np.all(np.isfinite(tau)) and np.all(np.abs(tau) <= LWR.torque_limits)
+
+
+def test_the_design_is_made_once_per_period_and_the_rest_every_step():
+    arm, model = make_arm()
+    control = CartesianImpedance(model, design_period=0.01)
+    hold = CartesianReference.hold(model.fk(LWR.home_q))
+    designs, torques = [], []
+    for _ in range(11):
+        torques.append(control.torque(arm.q, arm.dq, hold, arm.data.time))
+        designs.append(control.design)
+        arm.apply(torques[-1] + 5.0)  # a push, so the arm moves and each step's torque differs
+        step(arm)
+    # 2 ms steps: designs at 0, 10 and 20 ms; every step's torque is its own.
+    assert [i for i in range(1, 11) if designs[i] is not designs[i - 1]] == [5, 10]
+    assert all(not np.array_equal(a, b) for a, b in zip(torques[:-1], torques[1:], strict=True))
+    # At 22 ms the design is 2 ms old: the torque is the exact law's to within what that age changes.
+    exact = CartesianImpedance(model).torque(arm.q, arm.dq, hold)
+    aged = control.torque(arm.q, arm.dq, hold, arm.data.time)
+    assert control.design is designs[-1]
+    assert not np.array_equal(aged, exact)
+    np.testing.assert_allclose(aged, exact, rtol=0.0, atol=0.02)
+    # Without a time the design is made at the call: the exact law.
+    np.testing.assert_array_equal(control.torque(arm.q, arm.dq, hold), exact)
