@@ -63,53 +63,58 @@ class KtLexer(Lexer):
 
     def lex(self, lexer_state: LexerState, parser_state) -> Iterator[Token]:
         text = lexer_state.text.text if hasattr(lexer_state.text, "text") else lexer_state.text
-        states = parser_state.parse_conf.parse_table.states
-        state_stack = parser_state.state_stack
-        line, line_start, position, end = 1, 0, 0, len(text)
-        match, count_newlines, find_newline = _TOKEN.match, text.count, text.rfind
-        while position < end:
-            found = match(text, position)
-            if found is None:
-                # Only whitespace can precede a character no token starts with.
-                stop = end - len(text[position:].lstrip(" \t\f\r\n"))
-                newlines = count_newlines("\n", position, stop)
-                if newlines:
-                    line, line_start = line + newlines, find_newline("\n", position, stop) + 1
-                accepts = set(states[state_stack[-1]])
-                raise UnexpectedCharacters(text, stop, line, stop - line_start + 1, allowed=accepts, state=parser_state)
-            kind = found.lastgroup
-            start = found.start(kind)
-            if start != position:
-                newlines = count_newlines("\n", position, start)
-                if newlines:
-                    line, line_start = line + newlines, find_newline("\n", position, start) + 1
-            if kind == "END":
-                return
-            value = found.group(kind)
-            position = found.end()
-            column = start - line_start + 1
-            if kind == "NAME":
-                accepts = states[state_stack[-1]]
-                if value[0].isupper() or value[0] == "_":
-                    kind = "VAR"
-                else:
-                    kind = KEYWORDS.get(value, "ATOM")
-                    # A keyword the parser cannot take here, where it can take an atom, is an atom.
-                    if kind != "ATOM" and kind not in accepts and "ATOM" in accepts:
-                        kind = "ATOM"
-                if kind in ("ATOM", "VAR"):
-                    # `take(` and `hand.free` are one token each where the parser takes them whole.
-                    following = text[position : position + 2]
-                    if following[:1] == "(" and kind == "ATOM" and "FUNCTOR" in accepts:
-                        kind, value, position = "FUNCTOR", value + "(", position + 1
-                    elif following[:1] == "." and following[1:2].islower() and "STATE" in accepts:
-                        attribute = _ATTRIBUTE.match(text, position + 1)
-                        if attribute is not None:
-                            kind, value, position = "STATE", f"{value}.{attribute.group()}", attribute.end()
-            elif kind == "PUNCT":
-                kind = PUNCTUATION[value]
-            elif kind == "COMMENT":
-                if self.on_comment is not None:
-                    self.on_comment(_token(kind, value, start, line, column, position))
-                continue
-            yield _token(kind, value, start, line, column, position)
+        return tokens(text, parser_state.parse_conf.parse_table.states, parser_state, self.on_comment)
+
+
+def tokens(text: str, states, parser_state, on_comment=None) -> Iterator[Token]:
+    """The tokens of ``text``. ``states`` maps a parser state to what it accepts, and
+    ``parser_state.state_stack[-1]`` is the parser's state whenever the next token is read."""
+    state_stack = parser_state.state_stack
+    line, line_start, position, end = 1, 0, 0, len(text)
+    match, count_newlines, find_newline = _TOKEN.match, text.count, text.rfind
+    while position < end:
+        found = match(text, position)
+        if found is None:
+            # Only whitespace can precede a character no token starts with.
+            stop = end - len(text[position:].lstrip(" \t\f\r\n"))
+            newlines = count_newlines("\n", position, stop)
+            if newlines:
+                line, line_start = line + newlines, find_newline("\n", position, stop) + 1
+            accepts = set(states[state_stack[-1]])
+            raise UnexpectedCharacters(text, stop, line, stop - line_start + 1, allowed=accepts, state=parser_state)
+        kind = found.lastgroup
+        start = found.start(kind)
+        if start != position:
+            newlines = count_newlines("\n", position, start)
+            if newlines:
+                line, line_start = line + newlines, find_newline("\n", position, start) + 1
+        if kind == "END":
+            return
+        value = found.group(kind)
+        position = found.end()
+        column = start - line_start + 1
+        if kind == "NAME":
+            accepts = states[state_stack[-1]]
+            if value[0].isupper() or value[0] == "_":
+                kind = "VAR"
+            else:
+                kind = KEYWORDS.get(value, "ATOM")
+                # A keyword the parser cannot take here, where it can take an atom, is an atom.
+                if kind != "ATOM" and kind not in accepts and "ATOM" in accepts:
+                    kind = "ATOM"
+            if kind in ("ATOM", "VAR"):
+                # `take(` and `hand.free` are one token each where the parser takes them whole.
+                following = text[position : position + 2]
+                if following[:1] == "(" and kind == "ATOM" and "FUNCTOR" in accepts:
+                    kind, value, position = "FUNCTOR", value + "(", position + 1
+                elif following[:1] == "." and following[1:2].islower() and "STATE" in accepts:
+                    attribute = _ATTRIBUTE.match(text, position + 1)
+                    if attribute is not None:
+                        kind, value, position = "STATE", f"{value}.{attribute.group()}", attribute.end()
+        elif kind == "PUNCT":
+            kind = PUNCTUATION[value]
+        elif kind == "COMMENT":
+            if on_comment is not None:
+                on_comment(_token(kind, value, start, line, column, position))
+            continue
+        yield _token(kind, value, start, line, column, position)

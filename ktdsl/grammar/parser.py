@@ -12,9 +12,11 @@ from pathlib import Path
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.parse_tree_builder import ExpandSingleChild
+from lark.parsers.lalr_analysis import Shift
 
 from ktdsl.errors import KtSemanticError, KtSyntaxError, SourceLocation
-from ktdsl.grammar.lexer import KtLexer
+from ktdsl.grammar.lexer import KtLexer, tokens
 from ktdsl.grammar.model import (
     And,
     Atom,
@@ -290,15 +292,103 @@ _PARSER = Lark(
 )
 
 
+class _NotParsed(Exception):
+    """The fast loop met input it does not parse; Lark's own loop parses it again and says why."""
+
+
+class _FastLALR:
+    """Lark's LALR(1) table and callbacks, driven by a loop of its own for input without errors.
+
+    Lark's ``feed_token`` costs a method call per token, hashes grammar ``Rule`` objects in Python to
+    find each callback, and calls a wrapper to pass a single child up through ``?rule`` levels. Here
+    the table is flattened once into ``{symbol: next state}`` for shifts and gotos and
+    ``{symbol: (size, rule name, callback)}`` for reductions, and a single-child ``?rule`` reduction
+    only changes state. Callbacks, lexer and order of reductions are Lark's, so the result is the same;
+    on a syntax error the input goes through Lark's own loop, whose error carries the parser state
+    that the messages of :mod:`ktdsl.grammar.syntax_errors` are matched on.
+    """
+
+    def __init__(self, lark: Lark) -> None:
+        parser = lark.parser.parser.parser
+        self.start_state = parser.parse_table.start_states["start"]
+        self.end_state = parser.parse_table.end_states["start"]
+        self.on_comment = lark.parser.lexer_conf.callbacks.get("COMMENT")
+        self.state_stack: list[int] = []
+        self.table: dict[int, dict[str, object]] = {}
+        # Lark's symbol names are Tokens, whose ``__eq__`` runs in Python on every lookup: plain str here.
+        for state, actions in parser.parse_table.states.items():
+            flat: dict[str, object] = {}
+            for symbol, (action, arg) in actions.items():
+                if action is Shift:
+                    flat[str(symbol)] = arg
+                else:
+                    callback = parser.callbacks[arg]
+                    if isinstance(callback, ExpandSingleChild) and len(arg.expansion) == 1:
+                        callback = None
+                    flat[str(symbol)] = (len(arg.expansion), str(arg.origin.name), callback)
+            self.table[state] = flat
+
+    def parse(self, text: str) -> object:
+        table, end_state = self.table, self.end_state
+        self.state_stack = state_stack = [self.start_state]
+        value_stack: list[object] = []
+        try:
+            for token in tokens(text, table, self, self.on_comment):
+                kind = token.type
+                while True:
+                    action = table[state_stack[-1]][kind]
+                    if action.__class__ is int:
+                        state_stack.append(action)
+                        value_stack.append(token)
+                        break
+                    size, origin, callback = action
+                    if callback is None:
+                        del state_stack[-1]
+                    elif size:
+                        children = value_stack[-size:]
+                        del state_stack[-size:]
+                        del value_stack[-size:]
+                        value_stack.append(callback(children))
+                    else:
+                        value_stack.append(callback([]))
+                    state_stack.append(table[state_stack[-1]][origin])
+            while True:
+                action = table[state_stack[-1]]["$END"]
+                if action.__class__ is int:
+                    raise _NotParsed
+                size, origin, callback = action
+                if callback is None:
+                    del state_stack[-1]
+                elif size:
+                    children = value_stack[-size:]
+                    del state_stack[-size:]
+                    del value_stack[-size:]
+                    value_stack.append(callback(children))
+                else:
+                    value_stack.append(callback([]))
+                state_stack.append(table[state_stack[-1]][origin])
+                if state_stack[-1] == end_state:
+                    return value_stack[-1]
+        except (KeyError, UnexpectedCharacters):
+            raise _NotParsed from None
+
+
+_FAST = _FastLALR(_PARSER)
+
+
 def parse_text(text: str, path: str = "<string>") -> TaskFile:
     """Parses one task file's text. Raises :class:`KtSyntaxError` (or a located :class:`KtSemanticError`
     for a malformed primitive) with the path, line, column, source line and what was expected."""
     with _LOCK, _no_cyclic_gc():
         _CONTEXT.reset(path, text)
         try:
-            statements = _PARSER.parse(text)
-        except (UnexpectedToken, UnexpectedCharacters, UnexpectedEOF) as error:
-            raise _syntax_error(error, text, path) from None
+            statements = _FAST.parse(text)
+        except _NotParsed:
+            _CONTEXT.reset(path, text)
+            try:
+                statements = _PARSER.parse(text)
+            except (UnexpectedToken, UnexpectedCharacters, UnexpectedEOF) as error:
+                raise _syntax_error(error, text, path) from None
         comments = tuple(_CONTEXT.comments)
     return TaskFile(path=path, statements=statements, comments=comments, span=Span(path=path))
 
