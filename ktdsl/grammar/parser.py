@@ -18,30 +18,8 @@ from lark.parsers.lalr_analysis import Shift
 from ktdsl.errors import KtSemanticError, KtSyntaxError, SourceLocation
 from ktdsl.grammar.lexer import KtLexer, tokens
 from ktdsl.grammar.model import (
-    And,
-    Atom,
-    Child,
-    Comment,
-    Compound,
-    Const,
-    Effect,
-    Expect,
-    HumanTask,
-    Include,
-    Not,
-    OpenTask,
-    Or,
-    Param,
-    Primitive,
-    Robot,
-    Rule,
-    Scene,
-    Schema,
     Span,
-    StateVar,
-    TaskDecl,
     TaskFile,
-    Var,
 )
 from ktdsl.grammar.syntax_errors import describe_syntax_error
 
@@ -60,7 +38,7 @@ class _Context:
     def __init__(self) -> None:
         self.path = "<string>"
         self.text = ""
-        self.comments: list[Comment] = []
+        self.comments: list[dict[str, object]] = []
 
     def reset(self, path: str, text: str) -> None:
         self.path = path
@@ -78,7 +56,7 @@ class _Context:
     def on_comment(self, token: Token) -> None:
         line_start = self.text.rfind("\n", 0, token.start_pos) + 1
         trailing = self.text[line_start : token.start_pos].strip() != ""
-        self.comments.append(Comment(text=str(token)[1:], trailing=trailing, span=self.token_span(token)))
+        self.comments.append({"text": str(token)[1:], "trailing": trailing, "span": self.token_span(token)})
 
 
 def source_line(text: str, line: int) -> str | None:
@@ -100,7 +78,11 @@ def _number(token: str) -> float | int:
 
 
 class _ToModel(Transformer):
-    """Builds model nodes bottom-up while the LALR parser reduces (inlined into Lark for speed).
+    """Builds the model's input bottom-up while the LALR parser reduces (inlined into Lark for speed).
+
+    Each node is the dict of its fields (with ``kind``, which tells pydantic's tagged unions apart);
+    :func:`parse_text` validates the whole file in one ``TaskFile.model_validate`` call, which builds
+    every node in pydantic-core: a third of the cost of one ``Node(...)`` call per node.
 
     Positions come from the tokens the grammar keeps on purpose: a statement's keyword and final
     ``.``, a child's ``(``, a negation's ``~``.
@@ -114,59 +96,61 @@ class _ToModel(Transformer):
         return _new_span((self.ctx.path, keyword.line, keyword.column, dot.end_line))
 
     def start(self, items):
-        return tuple(items)
+        return items
 
     # Terms.
     # The hottest callbacks build their span inline (one Python call less per node).
     def atom(self, items):
         token = items[0]
-        return Atom(name=token.value, span=_new_span((self.ctx.path, token.line, token.column, token.end_line)))
+        return {"kind": "atom", "name": token.value,
+                "span": _new_span((self.ctx.path, token.line, token.column, token.end_line))}
 
     def var(self, items):
         token = items[0]
-        return Var(name=token.value, span=_new_span((self.ctx.path, token.line, token.column, token.end_line)))
+        return {"kind": "var", "name": token.value,
+                "span": _new_span((self.ctx.path, token.line, token.column, token.end_line))}
 
     def compound(self, items):
         functor = items[0]
         name = functor.value[:-1] if functor.type == "FUNCTOR" else functor.value
         span = _new_span((self.ctx.path, functor.line, functor.column, functor.end_line))
-        return Compound(functor=name, args=tuple(items[1:]), span=span)
+        return {"kind": "compound", "functor": name, "args": items[1:], "span": span}
 
     # Conditions.
     def true(self, items):
-        return Const(value=True, span=self.ctx.token_span(items[0]))
+        return {"kind": "const", "value": True, "span": self.ctx.token_span(items[0])}
 
     def false(self, items):
-        return Const(value=False, span=self.ctx.token_span(items[0]))
+        return {"kind": "const", "value": False, "span": self.ctx.token_span(items[0])}
 
     def state_var(self, items):
         first = items[0]
         span = _new_span((self.ctx.path, first.line, first.column, first.end_line))
         if len(items) == 1:
-            name, attribute = items[0].value.split(".")
+            name, attribute = first.value.split(".")
         else:
-            name, attribute = items[0].value, items[1].value
-        node = Var(name=name, span=span) if name[0].isupper() or name[0] == "_" else Atom(name=name, span=span)
-        return StateVar(subject=node, attribute=attribute, span=span)
+            name, attribute = first.value, items[1].value
+        subject = {"kind": "var" if name[0].isupper() or name[0] == "_" else "atom", "name": name, "span": span}
+        return {"kind": "statevar", "subject": subject, "attribute": attribute, "span": span}
 
     def not_(self, items):
-        return Not(operand=items[1], span=self.ctx.token_span(items[0]))
+        return {"kind": "not", "operand": items[1], "span": self.ctx.token_span(items[0])}
 
     def and_(self, items):
-        return And(operands=tuple(items), span=items[0].span)
+        return {"kind": "and", "operands": items, "span": items[0]["span"]}
 
     def or_(self, items):
-        return Or(operands=tuple(items), span=items[0].span)
+        return {"kind": "or", "operands": items, "span": items[0]["span"]}
 
     # Statements.
     def include(self, items):
-        return Include(path=_unquote(items[1]), span=self._statement_span(items[0], items[-1]))
+        return {"kind": "include", "path": _unquote(items[1]), "span": self._statement_span(items[0], items[-1])}
 
     def scene(self, items):
-        return Scene(path=_unquote(items[1]), span=self._statement_span(items[0], items[-1]))
+        return {"kind": "scene", "path": _unquote(items[1]), "span": self._statement_span(items[0], items[-1])}
 
     def robot(self, items):
-        return Robot(name=_unquote(items[1]), span=self._statement_span(items[0], items[-1]))
+        return {"kind": "robot", "name": _unquote(items[1]), "span": self._statement_span(items[0], items[-1])}
 
     def number(self, items):
         return _number(items[0])
@@ -181,46 +165,47 @@ class _ToModel(Transformer):
         return False
 
     def param(self, items):
-        return Param(name=str(items[1]), value=items[2], span=self._statement_span(items[0], items[-1]))
+        return {"kind": "param", "name": str(items[1]), "value": items[2],
+                "span": self._statement_span(items[0], items[-1])}
 
     def task(self, items):
-        return TaskDecl(root=items[1], span=self._statement_span(items[0], items[-1]))
+        return {"kind": "task", "root": items[1], "span": self._statement_span(items[0], items[-1])}
 
     def child(self, items):
         weight = float(items[3]) if len(items) == 4 else 1.0
-        return Child(behavior=items[1], releaser=items[2], weight=weight, span=self.ctx.token_span(items[0]))
+        return {"behavior": items[1], "releaser": items[2], "weight": weight, "span": self.ctx.token_span(items[0])}
 
     def schema(self, items):
-        return Schema(
-            head=items[1], children=tuple(items[2:-2]), post=items[-2], span=self._statement_span(items[0], items[-1])
-        )
+        return {"kind": "schema", "head": items[1], "children": items[2:-2], "post": items[-2],
+                "span": self._statement_span(items[0], items[-1])}
 
     def open_task(self, items):
-        return OpenTask(head=items[1], post=items[2], span=self._statement_span(items[0], items[-1]))
+        return {"kind": "open", "head": items[1], "post": items[2], "span": self._statement_span(items[0], items[-1])}
 
     def human_task(self, items):
-        return HumanTask(head=items[1], post=items[2], span=self._statement_span(items[0], items[-1]))
+        return {"kind": "human", "head": items[1], "post": items[2], "span": self._statement_span(items[0], items[-1])}
 
     def expect(self, items):
         at_least = float(items[2]) if len(items) == 4 else None
-        return Expect(judge=items[1], at_least=at_least, span=self._statement_span(items[0], items[-1]))
+        return {"kind": "expect", "judge": items[1], "at_least": at_least,
+                "span": self._statement_span(items[0], items[-1])}
 
     def set_effect(self, items):
-        return Effect(action="set", var=items[0], span=items[0].span)
+        return {"action": "set", "var": items[0], "span": items[0]["span"]}
 
     def clear_effect(self, items):
-        return Effect(action="clear", var=items[1], span=self.ctx.token_span(items[0]))
+        return {"action": "clear", "var": items[1], "span": self.ctx.token_span(items[0])}
 
     def assign_effect(self, items):
-        return Effect(action="assign", behavior=items[1], span=self.ctx.token_span(items[0]))
+        return {"action": "assign", "behavior": items[1], "span": self.ctx.token_span(items[0])}
 
     def rule(self, items):
         body = items[1:-1]
-        terms = [item for item in body if not isinstance(item, Effect)]
-        effects = tuple(item for item in body if isinstance(item, Effect))
-        return Rule(
-            event=terms[0], guards=tuple(terms[1:]), effects=effects, span=self._statement_span(items[0], items[-1])
-        )
+        # Effects are the only nodes with an ``action``; the terms before them are the event and guards.
+        terms = [item for item in body if "action" not in item]
+        effects = [item for item in body if "action" in item]
+        return {"kind": "rule", "event": terms[0], "guards": terms[1:], "effects": effects,
+                "span": self._statement_span(items[0], items[-1])}
 
     # Primitives: a field is (name token, value) until the primitive checks it.
     def field_atom(self, items):
@@ -249,7 +234,8 @@ class _ToModel(Transformer):
             if name in values:
                 raise self.ctx.located(f"primitive field '{name}' is given twice", field_span)
             values[str(name)] = _field_value(self.ctx, str(name), value, field_span)
-        return Primitive(head=head, motion=str(kind), span=self._statement_span(items[0], items[-1]), **values)
+        return {"kind": "primitive", "head": head, "motion": str(kind),
+                "span": self._statement_span(items[0], items[-1]), **values}
 
 
 def _field_value(ctx: _Context, name: str, value: object, span: Span) -> object:
@@ -389,8 +375,9 @@ def parse_text(text: str, path: str = "<string>") -> TaskFile:
                 statements = _PARSER.parse(text)
             except (UnexpectedToken, UnexpectedCharacters, UnexpectedEOF) as error:
                 raise _syntax_error(error, text, path) from None
-        comments = tuple(_CONTEXT.comments)
-    return TaskFile(path=path, statements=statements, comments=comments, span=Span(path=path))
+        return TaskFile.model_validate(
+            {"path": path, "statements": statements, "comments": _CONTEXT.comments, "span": Span(path=path)}
+        )
 
 
 @contextmanager
