@@ -9,7 +9,7 @@ atom ``open`` while ``open take(Obj) -> ...`` starts an open task.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 
 from lark import Token
 from lark.exceptions import UnexpectedCharacters
@@ -66,12 +66,20 @@ class KtLexer(Lexer):
         return tokens(text, parser_state.parse_conf.parse_table.states, parser_state, self.on_comment)
 
 
-def tokens(text: str, states, parser_state, on_comment=None) -> Iterator[Token]:
+def tokens(
+    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None
+) -> Iterator[Token]:
     """The tokens of ``text``. ``states`` maps a parser state to what it accepts, and
-    ``parser_state.state_stack[-1]`` is the parser's state whenever the next token is read."""
+    ``parser_state.state_stack[-1]`` is the parser's state whenever the next token is read.
+
+    A punctuation kind in ``unread`` is yielded as the token given there, with no position: for a
+    parse that nothing reads these tokens from (Lark's tree builder drops them) and that goes back
+    to the positioned tokens when it meets an error.
+    """
     state_stack = parser_state.state_stack
+    unread = unread or {}
     line, line_start, position, end = 1, 0, 0, len(text)
-    match, count_newlines, find_newline = _TOKEN.match, text.count, text.rfind
+    match, count_newlines, find_newline, new_str = _TOKEN.match, text.count, text.rfind, _new_str
     while position < end:
         found = match(text, position)
         if found is None:
@@ -113,8 +121,20 @@ def tokens(text: str, states, parser_state, on_comment=None) -> Iterator[Token]:
                         kind, value, position = "STATE", f"{value}.{attribute.group()}", attribute.end()
         elif kind == "PUNCT":
             kind = PUNCTUATION[value]
+            if kind in unread:
+                yield unread[kind]
+                continue
         elif kind == "COMMENT":
             if on_comment is not None:
                 on_comment(_token(kind, value, start, line, column, position))
             continue
-        yield _token(kind, value, start, line, column, position)
+        # _token inlined: a Python call less for each token.
+        token = new_str(Token, value)
+        token.type = kind
+        token.value = value
+        token.start_pos = start
+        token.line = token.end_line = line
+        token.column = column
+        token.end_column = column + len(value)
+        token.end_pos = position
+        yield token

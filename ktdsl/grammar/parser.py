@@ -8,11 +8,12 @@ import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import partial
+from operator import itemgetter
 from pathlib import Path
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
-from lark.parse_tree_builder import ExpandSingleChild
+from lark.parse_tree_builder import ChildFilterLALR_NoPlaceholders, ExpandSingleChild
 from lark.parsers.lalr_analysis import Shift
 
 from ktdsl.errors import KtSemanticError, KtSyntaxError, SourceLocation
@@ -299,6 +300,13 @@ class _FastLALR:
         self.start_state = parser.parse_table.start_states["start"]
         self.end_state = parser.parse_table.end_states["start"]
         self.on_comment = lark.parser.lexer_conf.callbacks.get("COMMENT")
+        # Terminals that every rule drops (',', ')', ...): their tokens need no position.
+        occurrences: dict[str, set[bool]] = {}
+        for rule in parser.callbacks:
+            for symbol in getattr(rule, "expansion", ()):
+                if symbol.is_term:
+                    occurrences.setdefault(str(symbol.name), set()).add(bool(symbol.filter_out))
+        self.unread = {name: Token(name, "") for name, dropped in occurrences.items() if dropped == {True}}
         self.state_stack: list[int] = []
         self.table: dict[int, dict[str, object]] = {}
         # Lark's symbol names are Tokens, whose ``__eq__`` runs in Python on every lookup: plain str here.
@@ -308,10 +316,8 @@ class _FastLALR:
                 if action is Shift:
                     flat[str(symbol)] = arg
                 else:
-                    callback = parser.callbacks[arg]
-                    if isinstance(callback, ExpandSingleChild) and len(arg.expansion) == 1:
-                        callback = None
-                    flat[str(symbol)] = (len(arg.expansion), str(arg.origin.name), callback)
+                    callback, pick = _reduction(parser.callbacks[arg], arg)
+                    flat[str(symbol)] = (len(arg.expansion), str(arg.origin.name), callback, pick)
             self.table[state] = flat
 
     def parse(self, text: str) -> object:
@@ -319,7 +325,7 @@ class _FastLALR:
         self.state_stack = state_stack = [self.start_state]
         value_stack: list[object] = []
         try:
-            for token in tokens(text, table, self, self.on_comment):
+            for token in tokens(text, table, self, self.on_comment, self.unread):
                 kind = token.type
                 while True:
                     action = table[state_stack[-1]][kind]
@@ -327,14 +333,14 @@ class _FastLALR:
                         state_stack.append(action)
                         value_stack.append(token)
                         break
-                    size, origin, callback = action
+                    size, origin, callback, pick = action
                     if callback is None:
                         del state_stack[-1]
                     elif size:
                         children = value_stack[-size:]
                         del state_stack[-size:]
                         del value_stack[-size:]
-                        value_stack.append(callback(children))
+                        value_stack.append(callback(pick(children) if pick else children))
                     else:
                         value_stack.append(callback([]))
                     state_stack.append(table[state_stack[-1]][origin])
@@ -342,14 +348,14 @@ class _FastLALR:
                 action = table[state_stack[-1]]["$END"]
                 if action.__class__ is int:
                     raise _NotParsed
-                size, origin, callback = action
+                size, origin, callback, pick = action
                 if callback is None:
                     del state_stack[-1]
                 elif size:
                     children = value_stack[-size:]
                     del state_stack[-size:]
                     del value_stack[-size:]
-                    value_stack.append(callback(children))
+                    value_stack.append(callback(pick(children) if pick else children))
                 else:
                     value_stack.append(callback([]))
                 state_stack.append(table[state_stack[-1]][origin])
@@ -357,6 +363,22 @@ class _FastLALR:
                     return value_stack[-1]
         except (KeyError, UnexpectedCharacters):
             raise _NotParsed from None
+
+
+def _reduction(callback, rule) -> tuple[object, object]:
+    """``(callback, pick)`` for one rule: ``callback(pick(children))`` is what Lark's callback returns.
+
+    A ``?rule`` that passes its single child up is ``(None, None)``. Lark's child filter, which drops
+    the tokens no callback reads (``','``, ``')'``), is an ``itemgetter`` when it inlines no ``_rule``
+    (a slice for one child, so that the callback still gets a list).
+    """
+    if isinstance(callback, ExpandSingleChild) and len(rule.expansion) == 1:
+        return None, None
+    if isinstance(callback, ChildFilterLALR_NoPlaceholders) and not any(inline for _, inline in callback.to_include):
+        kept = [index for index, _ in callback.to_include]
+        pick = itemgetter(slice(kept[0], kept[0] + 1)) if len(kept) == 1 else itemgetter(*kept)
+        return callback.node_builder, pick
+    return callback, None
 
 
 _FAST = _FastLALR(_PARSER)
