@@ -30,11 +30,14 @@ _TOKEN = re.compile(
       | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
       | (?P<NUMBER>-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)
       | (?P<STRING>"(?:\\.|[^"\\\n])*")
-      | (?P<PUNCT>->|>=|[()\[\],.&|~:=])
-      | (?P<END>\Z))""",
+      | {punctuation}
+      | (?P<END>\Z))""".format(
+        punctuation="\n      | ".join(f"(?P<{name}>{re.escape(text)})" for text, name in PUNCTUATION.items())
+    ),
     re.VERBOSE,
 )
-"""One match per token, the whitespace before it included (half the matches of a separate WS class)."""
+"""One match per token, the whitespace before it included (half the matches of a separate WS class).
+A punctuation mark's group is its terminal's name."""
 
 _ATTRIBUTE = re.compile(r"[a-z][A-Za-z0-9_]*")
 _new_str = str.__new__
@@ -96,10 +99,13 @@ def tokens(
             newlines = count_newlines("\n", position, start)
             if newlines:
                 line, line_start = line + newlines, find_newline("\n", position, start) + 1
+        position = found.end()
+        if kind in unread:
+            yield unread[kind]
+            continue
         if kind == "END":
             return
         value = found.group(kind)
-        position = found.end()
         column = start - line_start + 1
         if kind == "NAME":
             accepts = states[state_stack[-1]]
@@ -119,11 +125,6 @@ def tokens(
                     attribute = _ATTRIBUTE.match(text, position + 1)
                     if attribute is not None:
                         kind, value, position = "STATE", f"{value}.{attribute.group()}", attribute.end()
-        elif kind == "PUNCT":
-            kind = PUNCTUATION[value]
-            if kind in unread:
-                yield unread[kind]
-                continue
         elif kind == "COMMENT":
             if on_comment is not None:
                 on_comment(_token(kind, value, start, line, column, position))

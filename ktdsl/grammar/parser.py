@@ -276,6 +276,9 @@ _PARSER = Lark(
     maybe_placeholders=False,
     transformer=_ToModel(_CONTEXT),
     lexer_callbacks={"COMMENT": _CONTEXT.on_comment},
+    # The grammar's LALR analysis, kept in the temp directory by Lark: 30 ms less at every `kt` start.
+    # (Lark rebuilds it when the file is missing or unreadable, e.g. half-written by a racing process.)
+    cache=True,
 )
 
 

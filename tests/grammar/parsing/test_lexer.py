@@ -15,7 +15,7 @@ def test_every_lexical_class_is_matched_whole():
         "hand_free2": "NAME",
         "-3.25e-2": "NUMBER",
         '"a \\" b"': "STRING",
-        "->": "PUNCT",
+        "->": "ARROW",
     }
     for text, group in cases.items():
         match = _TOKEN.match(text)
