@@ -5,9 +5,10 @@ from __future__ import annotations
 import gc
 import re
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from functools import partial
+from itertools import chain
 from operator import itemgetter
 from pathlib import Path
 
@@ -324,11 +325,12 @@ class _FastLALR:
             self.table[state] = flat
 
     def parse(self, text: str) -> object:
+        """The value of the start rule; :class:`_NotParsed` where Lark's loop would raise an error."""
         table, end_state = self.table, self.end_state
         self.state_stack = state_stack = [self.start_state]
         value_stack: list[object] = []
         try:
-            for token in tokens(text, table, self, self.on_comment, self.unread):
+            for token in chain(tokens(text, table, self, self.on_comment, self.unread), (_END,)):
                 kind = token.type
                 while True:
                     action = table[state_stack[-1]][kind]
@@ -346,26 +348,17 @@ class _FastLALR:
                         value_stack.append(callback(pick(children) if pick else children))
                     else:
                         value_stack.append(callback([]))
-                    state_stack.append(table[state_stack[-1]][origin])
-            while True:
-                action = table[state_stack[-1]]["$END"]
-                if action.__class__ is int:
-                    raise _NotParsed
-                size, origin, callback, pick = action
-                if callback is None:
-                    del state_stack[-1]
-                elif size:
-                    children = value_stack[-size:]
-                    del state_stack[-size:]
-                    del value_stack[-size:]
-                    value_stack.append(callback(pick(children) if pick else children))
-                else:
-                    value_stack.append(callback([]))
-                state_stack.append(table[state_stack[-1]][origin])
-                if state_stack[-1] == end_state:
-                    return value_stack[-1]
+                    goto = table[state_stack[-1]][origin]
+                    # Only the end of the input reduces to the start rule, whose goto is the end state.
+                    if goto == end_state:
+                        return value_stack[-1]
+                    state_stack.append(goto)
         except (KeyError, UnexpectedCharacters):
-            raise _NotParsed from None
+            pass
+        raise _NotParsed
+
+
+_END = Token("$END", "")
 
 
 def _reduction(callback, rule) -> tuple[object, object]:
@@ -391,18 +384,22 @@ def parse_text(text: str, path: str = "<string>") -> TaskFile:
     """Parses one task file's text. Raises :class:`KtSyntaxError` (or a located :class:`KtSemanticError`
     for a malformed primitive) with the path, line, column, source line and what was expected."""
     with _LOCK, _no_cyclic_gc():
-        _CONTEXT.reset(path, text)
         try:
-            statements = _FAST.parse(text)
+            return _model(_FAST.parse, text, path)
         except _NotParsed:
-            _CONTEXT.reset(path, text)
             try:
-                statements = _PARSER.parse(text)
+                return _model(_PARSER.parse, text, path)
             except (UnexpectedToken, UnexpectedCharacters, UnexpectedEOF) as error:
                 raise _syntax_error(error, text, path) from None
-        return TaskFile.model_validate(
-            {"path": path, "statements": statements, "comments": _CONTEXT.comments, "span": Span(path=path)}
-        )
+
+
+def _model(lalr_loop: Callable[[str], object], text: str, path: str) -> TaskFile:
+    """The model of ``text`` parsed by ``lalr_loop``: :class:`_FastLALR`'s or Lark's own (same result)."""
+    _CONTEXT.reset(path, text)
+    statements = lalr_loop(text)
+    return TaskFile.model_validate(
+        {"path": path, "statements": statements, "comments": _CONTEXT.comments, "span": Span(path=path)}
+    )
 
 
 @contextmanager
