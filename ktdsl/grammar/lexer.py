@@ -43,19 +43,6 @@ _ATTRIBUTE = re.compile(r"[a-z][A-Za-z0-9_]*")
 _new_str = str.__new__
 
 
-def _token(kind: str, value: str, start: int, line: int, column: int, end: int) -> Token:
-    """A Lark token on one line; builds the slots directly (Lark's ``Token(...)`` costs twice as much)."""
-    token = _new_str(Token, value)
-    token.type = kind
-    token.value = value
-    token.start_pos = start
-    token.line = token.end_line = line
-    token.column = column
-    token.end_column = column + len(value)
-    token.end_pos = end
-    return token
-
-
 class KtLexer(Lexer):
     """A Lark custom lexer (interface 1: it sees the parser state, as a contextual lexer does)."""
 
@@ -125,11 +112,9 @@ def tokens(
                     attribute = _ATTRIBUTE.match(text, position + 1)
                     if attribute is not None:
                         kind, value, position = "STATE", f"{value}.{attribute.group()}", attribute.end()
-        elif kind == "COMMENT":
-            if on_comment is not None:
-                on_comment(_token(kind, value, start, line, column, position))
+        elif kind == "COMMENT" and on_comment is None:
             continue
-        # _token inlined: a Python call less for each token.
+        # A Lark token on one line, its slots set here (Lark's ``Token(...)`` costs twice as much).
         token = new_str(Token, value)
         token.type = kind
         token.value = value
@@ -138,4 +123,7 @@ def tokens(
         token.column = column
         token.end_column = column + len(value)
         token.end_pos = position
+        if kind == "COMMENT":
+            on_comment(token)
+            continue
         yield token
