@@ -293,10 +293,11 @@ class _FastLALR:
     Lark's ``feed_token`` costs a method call per token, hashes grammar ``Rule`` objects in Python to
     find each callback, and calls a wrapper to pass a single child up through ``?rule`` levels. Here
     the table is flattened once into ``{symbol: next state}`` for shifts and gotos and
-    ``{symbol: (size, rule name, callback)}`` for reductions, and a single-child ``?rule`` reduction
-    only changes state. Callbacks, lexer and order of reductions are Lark's, so the result is the same;
-    on a syntax error the input goes through Lark's own loop, whose error carries the parser state
-    that the messages of :mod:`ktdsl.grammar.syntax_errors` are matched on.
+    ``{symbol: (size, rule name, callback, pick)}`` for reductions (see :func:`_reduction`), and a
+    single-child ``?rule`` reduction only changes state. Callbacks, lexer and order of reductions are
+    Lark's, so the result is the same; on a syntax error the input goes through Lark's own loop,
+    whose error carries the parser state that the messages of :mod:`ktdsl.grammar.syntax_errors`
+    are matched on.
     """
 
     def __init__(self, lark: Lark) -> None:
