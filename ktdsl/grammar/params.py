@@ -34,7 +34,7 @@ class Params(BaseModel):
     )
     perception_rate: float = Field(30.0, gt=0, description="Object pose updates per second, Hz.")
     pickup_put_back: float = Field(
-        0.0,
+        1.0,
         ge=0,
         le=1,
         description="1: the way back before an open near a carried object's pickup place is learned in the frame "

@@ -301,6 +301,7 @@ class Segmenter:
         while start > 0 and self._speed(start - 1) >= PASS_SPEED:
             start -= 1
         times, poses = self._times, self._poses
+        start = self._clear_of(self._nearest, pickup, start)
         if start > 0 and not self._long_enough_span(times[: start + 1]):
             start = 0  # too little before the put-back to learn: the whole running segment is the put-back
         if not self._long_enough_span(times[start:]):
@@ -314,6 +315,17 @@ class Segmenter:
         closed.append(self._learn(put_back))
         self._times, self._poses = [], []
         return closed
+
+    def _clear_of(self, left: str | None, pickup: np.ndarray, stop: int) -> int:
+        """The first buffered sample from ``stop`` on that is nearer the pickup place than ``left``'s origin
+        (the object the hand worked near), or ``stop`` if the hand worked near none."""
+        if left is None:
+            return stop
+        for i in range(stop, len(self._poses)):
+            position = self._poses[i][:3]
+            if np.linalg.norm(position - pickup[:3]) < np.linalg.norm(position - self._objects[left][:3]):
+                return i
+        return stop
 
     def _speed(self, i: int) -> float:
         """TCP speed, m/s, from buffered sample ``i`` to the next."""
