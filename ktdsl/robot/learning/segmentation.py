@@ -296,22 +296,30 @@ class Segmenter:
             start -= 1
         if start == len(self._times):
             return []
-        # The way back starts where the hand last stopped before it (the pour over, the jar upright): the
-        # whole return is then aimed at the pickup place, and the work before it stays in its own frame.
+        # The way back starts where the hand last stopped before it (the pour over, the jar upright).
         while start > 0 and self._speed(start - 1) >= PASS_SPEED:
             start -= 1
+        stop, clear = start, self._clear_of(self._nearest, pickup, start)
         times, poses = self._times, self._poses
-        start = self._clear_of(self._nearest, pickup, start)
-        if start > 0 and not self._long_enough_span(times[: start + 1]):
-            start = 0  # too little before the put-back to learn: the whole running segment is the put-back
-        if not self._long_enough_span(times[start:]):
+        long_enough = self._long_enough_span
+        if not long_enough(times[clear:]):
+            clear = stop
+        if not long_enough(times[clear:]):
             return []
+        if not long_enough(times[stop : clear + 1]):
+            stop = clear  # too short a departure to learn: the work runs on to where the set-down starts
+        if not long_enough(times[: stop + 1]):
+            stop = 0  # too little work before the departure: the departure is all of it
+        if not long_enough(times[: clear + 1]):
+            stop = clear = 0  # too little before the set-down: the whole running segment is the set-down
         closed = self._release_pending()
-        if start > 0:
-            # The sample at the cut ends the one segment and starts the other, as at a sphere crossing.
-            self._times, self._poses = times[: start + 1], poses[: start + 1]
-            closed.append(self._learn(self._cut(foa_target="world")))
-        put_back = _Cut(times[start:], poses[start:], SegmentKind.NOA, held, pickup.copy(), held, None)
+        # The work and the departure from it stay in the running segment's frame; the sample at each cut
+        # ends the one segment and starts the next, as at a sphere crossing.
+        for first, last in ((0, stop), (stop, clear)):
+            if last > first:
+                self._times, self._poses = times[first : last + 1], poses[first : last + 1]
+                closed.append(self._learn(self._cut(foa_target="world")))
+        put_back = _Cut(times[clear:], poses[clear:], SegmentKind.NOA, held, pickup.copy(), held, None)
         closed.append(self._learn(put_back))
         self._times, self._poses = [], []
         return closed
