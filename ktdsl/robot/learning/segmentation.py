@@ -28,19 +28,22 @@ merges backwards, a segment closed at a crossing is held back until the one afte
 late. Each merge, and each pass of the hand right through another object's sphere without
 stopping (a segment the robot will then learn in that object's frame), is noted in :attr:`Segmenter.notes`.
 
-With ``Params.pickup_put_back`` (off by default: on coffee.demo it knocks the cup over on some
-placements, see docs/results/frame_rule), setting a carried object back down is learned where it
-was picked up. At an ``open`` while holding an object whose pickup pose (its pose at the last
-``close``), taken as a sphere of the object's own radius, is the nearest of the spheres holding the
-TCP, the way back is cut off the running segment: from the last sample before that stretch at which
-the hand had stopped (slower than ``PASS_SPEED``: the pour done, the bottle upright) to the ``open``.
-It becomes a near-object segment aimed at the held object, in the frame of its pickup pose; the
-robot refers it to where it picked the object up (``SimRobotManager``). Without it the put-back is
-learned in the frame of whatever sphere the return ends in (the cup's, whose sphere holds the
-bottle's place), and on another placement the bottle is set down where it stood relative to the
-cup. Cut where the pickup sphere is entered instead of at the last stop, the work before it would
-end low beside the cup, at a pose learned in the cup's frame. A release away from the pickup place
-(a tea bag dropped into the cup) is not cut.
+Setting a carried object back down is a refinement of the paper's rule (a segment's frame is the
+nearest object's): it is learned where the object was picked up (``Params.pickup_put_back``, on by
+default; 0 keeps the paper's rule). At an ``open`` while holding an object whose pickup pose (its pose
+at the last ``close``), taken as a sphere of the object's own radius, is the nearest of the spheres
+holding the TCP, the running segment is cut in three. The work (the pour) ends where the hand last
+stopped (slower than ``PASS_SPEED``: the bottle upright again). The departure from there, up to the
+first sample nearer the pickup place than the object the hand worked near, stays in that object's
+frame (the cup's), so on any placement it leaves the cup as it did in the demonstration. The set-down,
+from there to the ``open``, is a near-object segment aimed at the held object, in the frame of its
+pickup pose; the robot refers it to where it picked the object up (``SimRobotManager``). Learned
+whole in the cup's frame (the cup's sphere holds the bottle's place), the bottle is set down where it
+stood relative to the cup, on the tea bag on some placements; learned whole in the pickup frame from
+the stop over the cup, the way back starts over the cup and, where the cup stands nearer the jar than
+in teaching, the jar comes down onto it. The departure is a segment of its own because a DMP that
+ends moving overshoots and settles for a time that grows with its length (a 28 s pour, about 5 s). A
+release away from the pickup place (a tea bag dropped into the cup) is not cut.
 
 An object missing from a sample (occluded) keeps its last perceived pose.
 """
