@@ -34,7 +34,7 @@ class Params(BaseModel):
     )
     perception_rate: float = Field(30.0, gt=0, description="Object pose updates per second, Hz.")
     pickup_put_back: float = Field(
-        1.0,
+        0.0,
         ge=0,
         le=1,
         description="1: setting a carried object back down where it was picked up is learned in the frame of that "

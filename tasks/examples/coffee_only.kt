@@ -7,6 +7,9 @@ include "../lib/drinks.kt".  % add(Obj), take(Obj), pour(Obj)
 
 task coffeeonly.
 
+% Put the carried object back in the frame of where it was picked up (docs/language.md, Params).
+param pickup_put_back = 1.
+
 expect poured(coffee, cup) >= 0.8.
 
 schema(coffeeonly, [(add(coffee), true)], coffee.used).

@@ -9,6 +9,9 @@ scene "../../scenes/kitchen.xml".  % `water` (bottle), `spoon`, `cup`
 
 task stirwater.
 
+% Put the carried object back in the frame of where it was picked up (docs/language.md, Params).
+param pickup_put_back = 1.
+
 expect poured(water, cup) >= 0.8.
 expect stirred(spoon, cup).
 

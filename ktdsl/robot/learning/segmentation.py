@@ -28,11 +28,13 @@ merges backwards, a segment closed at a crossing is held back until the one afte
 late. Each merge, and each pass of the hand right through another object's sphere without
 stopping (a segment the robot will then learn in that object's frame), is noted in :attr:`Segmenter.notes`.
 
-Setting a carried object back down is a refinement of the paper's rule (a segment's frame is the
-nearest object's): it is learned where the object was picked up (``Params.pickup_put_back``, on by
-default; 0 keeps the paper's rule). At an ``open`` while holding an object whose pickup pose (its pose
-at the last ``close``), taken as a sphere of the object's own radius, is the nearest of the spheres
-holding the TCP, the running segment is cut in three. The work (the pour) ends where the hand last
+With ``Params.pickup_put_back`` (off by default: on coffee.demo trial 2 the cup-framed motions that
+follow the put-back sweep the gripper into the bottle, which no longer stands where it did relative
+to the cup; see docs/results/frame_rule), setting a carried object back down, a refinement of the
+paper's rule (a segment's frame is the nearest object's), is learned where it was picked up. At an
+``open`` while holding an object whose pickup pose (its pose at the last ``close``), taken as a sphere
+of the object's own radius, is the nearest of the spheres holding the TCP, the running segment is cut
+in three. The work (the pour) ends where the hand last
 stopped (slower than ``PASS_SPEED``: the bottle upright again). The departure from there, up to the
 first sample nearer the pickup place than the object the hand worked near, stays in that object's
 frame (the cup's), so on any placement it leaves the cup as it did in the demonstration. The set-down,
