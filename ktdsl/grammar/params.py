@@ -37,8 +37,8 @@ class Params(BaseModel):
         0.0,
         ge=0,
         le=1,
-        description="1: setting a carried object back down where it was picked up is learned in the frame of that "
-        "place, its departure from the cup in the cup's; 0: all in the frame of the sphere it lies in (ours).",
+        description="1: the way back before an open near a carried object's pickup place is learned in the frame "
+        "of that place; 0: in the frame of the sphere it lies in (ours).",
     )
 
     @classmethod

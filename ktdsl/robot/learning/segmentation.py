@@ -28,24 +28,19 @@ merges backwards, a segment closed at a crossing is held back until the one afte
 late. Each merge, and each pass of the hand right through another object's sphere without
 stopping (a segment the robot will then learn in that object's frame), is noted in :attr:`Segmenter.notes`.
 
-With ``Params.pickup_put_back`` (off by default: on coffee.demo trial 2 the cup-framed motions that
-follow the put-back sweep the gripper into the bottle, which no longer stands where it did relative
-to the cup; see docs/results/frame_rule), setting a carried object back down, a refinement of the
-paper's rule (a segment's frame is the nearest object's), is learned where it was picked up. At an
-``open`` while holding an object whose pickup pose (its pose at the last ``close``), taken as a sphere
-of the object's own radius, is the nearest of the spheres holding the TCP, the running segment is cut
-in three. The work (the pour) ends where the hand last
-stopped (slower than ``PASS_SPEED``: the bottle upright again). The departure from there, up to the
-first sample nearer the pickup place than the object the hand worked near, stays in that object's
-frame (the cup's), so on any placement it leaves the cup as it did in the demonstration. The set-down,
-from there to the ``open``, is a near-object segment aimed at the held object, in the frame of its
-pickup pose; the robot refers it to where it picked the object up (``SimRobotManager``). Learned
-whole in the cup's frame (the cup's sphere holds the bottle's place), the bottle is set down where it
-stood relative to the cup, on the tea bag on some placements; learned whole in the pickup frame from
-the stop over the cup, the way back starts over the cup and, where the cup stands nearer the jar than
-in teaching, the jar comes down onto it. The departure is a segment of its own because a DMP that
-ends moving overshoots and settles for a time that grows with its length (a 28 s pour, about 5 s). A
-release away from the pickup place (a tea bag dropped into the cup) is not cut.
+With ``Params.pickup_put_back`` (off by default: on coffee.demo it knocks the cup over on some
+placements, see docs/results/frame_rule), setting a carried object back down is learned where it
+was picked up. At an ``open`` while holding an object whose pickup pose (its pose at the last
+``close``), taken as a sphere of the object's own radius, is the nearest of the spheres holding the
+TCP, the way back is cut off the running segment: from the last sample before that stretch at which
+the hand had stopped (slower than ``PASS_SPEED``: the pour done, the bottle upright) to the ``open``.
+It becomes a near-object segment aimed at the held object, in the frame of its pickup pose; the
+robot refers it to where it picked the object up (``SimRobotManager``). Without it the put-back is
+learned in the frame of whatever sphere the return ends in (the cup's, whose sphere holds the
+bottle's place), and on another placement the bottle is set down where it stood relative to the
+cup. Cut where the pickup sphere is entered instead of at the last stop, the work before it would
+end low beside the cup, at a pose learned in the cup's frame. A release away from the pickup place
+(a tea bag dropped into the cup) is not cut.
 
 An object missing from a sample (occluded) keeps its last perceived pose.
 """
@@ -301,44 +296,24 @@ class Segmenter:
             start -= 1
         if start == len(self._times):
             return []
-        # The way back starts where the hand last stopped before it (the pour over, the jar upright).
+        # The way back starts where the hand last stopped before it (the pour over, the jar upright): the
+        # whole return is then aimed at the pickup place, and the work before it stays in its own frame.
         while start > 0 and self._speed(start - 1) >= PASS_SPEED:
             start -= 1
-        stop, clear = start, self._clear_of(self._nearest, pickup, start)
         times, poses = self._times, self._poses
-        long_enough = self._long_enough_span
-        if not long_enough(times[clear:]):
-            clear = stop
-        if not long_enough(times[clear:]):
+        if start > 0 and not self._long_enough_span(times[: start + 1]):
+            start = 0  # too little before the put-back to learn: the whole running segment is the put-back
+        if not self._long_enough_span(times[start:]):
             return []
-        if not long_enough(times[stop : clear + 1]):
-            stop = clear  # too short a departure to learn: the work runs on to where the set-down starts
-        if not long_enough(times[: stop + 1]):
-            stop = 0  # too little work before the departure: the departure is all of it
-        if not long_enough(times[: clear + 1]):
-            stop = clear = 0  # too little before the set-down: the whole running segment is the set-down
         closed = self._release_pending()
-        # The work and the departure from it stay in the running segment's frame; the sample at each cut
-        # ends the one segment and starts the next, as at a sphere crossing.
-        for first, last in ((0, stop), (stop, clear)):
-            if last > first:
-                self._times, self._poses = times[first : last + 1], poses[first : last + 1]
-                closed.append(self._learn(self._cut(foa_target="world")))
-        put_back = _Cut(times[clear:], poses[clear:], SegmentKind.NOA, held, pickup.copy(), held, None)
+        if start > 0:
+            # The sample at the cut ends the one segment and starts the other, as at a sphere crossing.
+            self._times, self._poses = times[: start + 1], poses[: start + 1]
+            closed.append(self._learn(self._cut(foa_target="world")))
+        put_back = _Cut(times[start:], poses[start:], SegmentKind.NOA, held, pickup.copy(), held, None)
         closed.append(self._learn(put_back))
         self._times, self._poses = [], []
         return closed
-
-    def _clear_of(self, left: str | None, pickup: np.ndarray, stop: int) -> int:
-        """The first buffered sample from ``stop`` on that is nearer the pickup place than ``left``'s origin
-        (the object the hand worked near), or ``stop`` if the hand worked near none."""
-        if left is None:
-            return stop
-        for i in range(stop, len(self._poses)):
-            position = self._poses[i][:3]
-            if np.linalg.norm(position - pickup[:3]) < np.linalg.norm(position - self._objects[left][:3]):
-                return i
-        return stop
 
     def _speed(self, i: int) -> float:
         """TCP speed, m/s, from buffered sample ``i`` to the next."""

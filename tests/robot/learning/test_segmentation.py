@@ -243,16 +243,12 @@ def test_setting_the_bottle_back_down_is_learned_where_it_was_picked_up():
     at_bottle, over_cup = (0.25, 0.0, 0.18), (0.0, 0.0, 0.3)
     segments = _carry([at_bottle, at_bottle, over_cup, over_cup, at_bottle, at_bottle], release_at=5.2)
     carried = [s for s in segments if 0.5 <= s.start_time and s.end_time <= 5.2 and s.kind is not SegmentKind.GRIPPER]
-    assert [(s.kind, s.target) for s in carried] == [
-        (SegmentKind.NOA, "cup"), (SegmentKind.NOA, "cup"), (SegmentKind.NOA, "water")
-    ]
-    work, departure, put_back = carried
+    assert [(s.kind, s.target) for s in carried] == [(SegmentKind.NOA, "cup"), (SegmentKind.NOA, "water")]
+    put_back = carried[-1]
     assert put_back.primitive.frame == "water"
-    assert work.end_time == departure.start_time and departure.end_time == put_back.start_time
-    # The work ends where the hand stopped over the cup (3 s); the departure from the cup stays in the
-    # cup's frame until the hand is nearer the bottle's place than the cup (half-way back, 3.5 s).
-    assert departure.start_time == pytest.approx(3.0, abs=1.5 / RATE)
-    assert put_back.start_time == pytest.approx(3.5, abs=1.5 / RATE)
+    assert carried[0].end_time == put_back.start_time
+    # The way back starts where the hand stopped over the cup (3 s), not where it enters the bottle's sphere.
+    assert put_back.start_time == pytest.approx(3.0, abs=1.5 / RATE)
     # Its goal is the TCP where it let go, in the frame of the bottle's pickup pose: 8 cm over its origin.
     assert np.allclose(put_back.primitive.goal[:3], (0.0, 0.0, 0.08), atol=1e-3)
 
