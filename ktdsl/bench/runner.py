@@ -7,7 +7,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from enum import StrEnum
 
-from ktdsl.bench.trials import EXPERIMENTS, Job, run_job
+from ktdsl.bench.trials import EXPERIMENTS, Job, heaviest_first, run_job
 
 
 class Backend(StrEnum):
@@ -47,7 +47,7 @@ def run_jobs(
     if workers.backend is Backend.ray:
         from ktdsl.bench.ray_tasks import run_on_ray
 
-        return run_on_ray(planned, workers.jobs, workers.address, report, workers.ship_code, work)
+        return run_on_ray(heaviest_first(planned), workers.jobs, workers.address, report, workers.ship_code, work)
     done: dict[Job, dict] = {}
     if workers.jobs <= 1:
         for job in planned:
@@ -55,7 +55,7 @@ def run_jobs(
             report(job)
         return done
     with ProcessPoolExecutor(max_workers=workers.jobs) as pool:
-        futures = {pool.submit(work, job): job for job in planned}
+        futures = {pool.submit(work, job): job for job in heaviest_first(planned)}
         for future in as_completed(futures):
             job = futures[future]
             done[job] = future.result()

@@ -13,10 +13,11 @@ import os
 import re
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeVar
 
 from ktdsl.errors import KtError
 
@@ -31,6 +32,9 @@ UNITS: dict[str, frozenset[str]] = {
     "tea_fresh": frozenset({"tea"}),
 }
 """Units of work and the experiments each serves."""
+Queued = TypeVar("Queued", bound="TrialSeeds")
+UNIT_CPU_WEIGHT: dict[str, float] = {"coffee": 3.0, "pour": 1.0, "tea_fresh": 1.0}
+"""A unit's CPU time relative to pour's (about 72, 30 and 25 s on this machine): workers take the heaviest first."""
 
 TEACH_SEED_OFFSET = 1000
 """Teaching seeds sit this far from execution seeds, so no trial executes on the layout it was taught on."""
@@ -46,9 +50,10 @@ REPO = Path(__file__).resolve().parents[2]
 
 
 class TrialSeeds:
-    """The protocol's seeds for a job dataclass with ``trial`` and the base ``seed`` S."""
+    """The protocol's seeds for a job dataclass with ``trial``, its ``unit`` and the base ``seed`` S."""
 
     trial: int
+    unit: str
     seed: int
 
     @property
@@ -81,6 +86,15 @@ class Job(TrialSeeds):
     def run_options(self) -> dict:
         """What every ``run_task`` of this job is given besides its seed and files."""
         return {"params": dict(self.params)} | ({} if self.speed is None else {"speed": self.speed})
+
+
+def heaviest_first(planned: Sequence[Queued]) -> list[Queued]:
+    """``planned`` in the order to hand them to workers: the coffee units first, then the short ones.
+
+    Fed in trial order, a pool ends with one worker on the last coffee unit while the other idles for
+    most of it (60 s of 771 in a 10-trial bench); started first, the long units overlap with each other.
+    """
+    return sorted(planned, key=lambda job: -UNIT_CPU_WEIGHT.get(job.unit, 1.0))
 
 
 def jobs_for(
