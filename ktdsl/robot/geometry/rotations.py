@@ -21,7 +21,9 @@ def matrix_to_quat(rotation: np.ndarray, near: np.ndarray | None = None) -> np.n
     The sign is chosen in the hemisphere of ``near`` (so a trajectory stays continuous),
     or with ``w >= 0`` when ``near`` is None (so a stored pose has one spelling).
     """
-    q = pin.Quaternion(np.asarray(rotation, dtype=float)).coeffs()[_XYZW_TO_WXYZ]
+    # Column-major, as Eigen stores it: eigenpy (3.13) converts a row-major (C-order) matrix for this
+    # constructor through a heap copy it never frees, 72 bytes a call (0.45 MiB a pour run in the soak).
+    q = pin.Quaternion(np.asfortranarray(rotation, dtype=float)).coeffs()[_XYZW_TO_WXYZ]
     flip = q[0] < 0.0 if near is None else q.dot(near) < 0.0
     return -q if flip else q
 
