@@ -295,20 +295,23 @@ def _coffee_unit(job: Job, root: Path) -> dict:
         coop = _run(task, job, scenario=root / "scenarios/coop_water.scn", on_step=watch)
         result["cooperative"] = {"alone": alone, "run": _execution(coop), "switch_s": watch.switch_after_lift()}
     if "tea" in job.experiments:
-        result["tea"] = {"reuse": _tea_reuse(job, root / "tasks/tea.kt")}
+        result["tea"] = {"reuse": _tea_reuse(job, root)}
     return result
 
 
-def _tea_reuse(job: Job, tea: Path) -> dict:
+def _tea_reuse(job: Job, root: Path) -> dict:
     """Tea re-using the library's add(water), taught add(tea) when it asks; a refused round is a failed trial."""
     from ktdsl.robot.manager.execution import TeachingRefused
 
+    tea = root / "tasks/tea.kt"
     try:
         reused = _run(tea, job, demo=tea.parent / "tea_reuse.demo")
     except TeachingRefused as refused:
         # The run stops at the refused round, its teaching not stored: the trial fails, the bench goes on.
         taught = refused.round
+        # The message names the job's temporary copy of the assets; relative to it, reruns compare equal.
+        why = str(refused).replace(f"{root}/", "")
         return {"total_s": taught.end - taught.start,
                 "run": {"total_s": taught.end, "success": False, "subtasks_s": {}, "subtask_success": {},
-                        "verdicts": {v.name: v.passed for v in taught.verdicts}, "refused": str(refused)}}
+                        "verdicts": {v.name: v.passed for v in taught.verdicts}, "refused": why}}
     return {"total_s": reused.teaching_time, "run": _execution(reused)}
