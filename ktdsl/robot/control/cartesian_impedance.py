@@ -7,9 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
-from numpy.linalg import _umath_linalg
 
-from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
 
 DESIGN_PERIOD = 0.01
@@ -17,10 +15,6 @@ DESIGN_PERIOD = 0.01
 the arm moves its joints by at most ~0.01 rad, and Λ(q) changes by under 1 %."""
 _SLACK = 1e-9
 """s: sim times are sums of 2 ms steps, so a period of 5 steps may end a rounding error early."""
-
-_EIGH = _umath_linalg.eigh_lo
-"""The LAPACK routine behind ``np.linalg.eigh`` (same call, same bits), without its ~3 µs of argument checks per
-physics step; a failure to converge, which ``eigh`` raises, shows as NaN and is checked in :meth:`torque_at`."""
 
 
 class CartesianReference(NamedTuple):
@@ -130,20 +124,18 @@ class CartesianImpedance:
         fresh = t is None or not self._designed_at <= t < self._designed_at + self.design_period - _SLACK
         state = self.model.state(q, dq, masses=fresh)
         if fresh:
-            self.design = self.design_at(state, q)
+            self.design = self.design_at(state)
             self._designed_at = -float("inf") if t is None else t
         return self.torque_at(state, q, dq, reference)
 
-    def design_at(self, state: ArmState, q: np.ndarray) -> TaskSpaceDesign:
+    def design_at(self, state: ArmState) -> TaskSpaceDesign:
         """Λ(q), D(q), Nᵀ(q) and D₀(q) from an :class:`ArmState` computed with its mass matrices."""
         assert state.mass is not None and state.mass_inv is not None
         jac = state.jacobian
         jac_t = jac.T
         jm_inv = jac @ state.mass_inv
         sqrt_k_column = self._sqrt_k_column
-        omega2, modes = _EIGH(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k, signature="d->dd")
-        if omega2[0] != omega2[0]:
-            raise RobotError(f"The task-space inertia's eigen-decomposition did not converge at q = {q.tolist()}")
+        omega2, modes = np.linalg.eigh(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k)
         omega2 = np.maximum(omega2, self._min_omega2, out=omega2)
         k_modes = sqrt_k_column * modes
         k_modes_t = k_modes.T
