@@ -127,16 +127,23 @@ class ArmModel:
     def state(self, q: np.ndarray, dq: np.ndarray, masses: bool = True) -> ArmState:
         """Pose, twist, Jacobian, J̇·dq, nle, and M and M⁻¹ if ``masses``, at (q, dq), shapes (7,), in one pass."""
         model, data, frame = self.model, self.data, self.tcp_frame
-        pin.computeAllTerms(model, data, q, dq)
-        jac = pin.getFrameJacobian(model, data, frame, LWA)
-        mass = _symmetric(data.M) if masses else None
-        nle = data.nle.copy()
-        mass_inv = _symmetric(pin.computeMinverse(model, data, q)) if masses else None
-        # A zero-acceleration pass leaves exactly J̇·dq in the frame's classical acceleration.
+        if masses:
+            pin.computeAllTerms(model, data, q, dq)
+            mass, mass_inv = _symmetric(data.M), _symmetric(pin.computeMinverse(model, data, q))
+            nle = data.nle.copy()
+        else:
+            # Without the masses (most physics steps, see DESIGN_PERIOD) the recursive Newton-Euler pass
+            # alone gives nle, at a third of computeAllTerms' cost.
+            mass = mass_inv = None
+            nle = pin.nonLinearEffects(model, data, q, dq).copy()
+        # A zero-acceleration pass leaves exactly J̇·dq in the frame's classical acceleration, and the
+        # placements the Jacobian is made from.
         pin.forwardKinematics(model, data, q, dq, self._zero)
+        pin.computeJointJacobians(model, data)
         pose = pin.updateFramePlacement(model, data, frame)
+        jac = pin.getFrameJacobian(model, data, frame, LWA)
         dj_dq = pin.getFrameClassicalAcceleration(model, data, frame, LWA).vector
-        return ArmState(pin.SE3(pose), jac @ dq, jac, dj_dq, mass, mass_inv, nle)
+        return ArmState(pose, jac @ dq, jac, dj_dq, mass, mass_inv, nle)
 
 
 _STRICT_LOWER = ~np.triu(np.ones((7, 7), dtype=bool))

@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
+from ktdsl.robot.control.impedance_kernel import impedance_torque
 
 DESIGN_PERIOD = 0.01
 """s between two designs of Λ, D and Nᵀ: the supervisor's tick, 5 physics steps of 2 ms. In that time
@@ -106,8 +107,6 @@ class CartesianImpedance:
         self._two_zeta = 2.0 * g.damping_ratio
         self._two_zeta_posture = 2.0 * g.nullspace_damping_ratio
         self._torque_high = model.profile.torque_limits
-        self._torque_low = -self._torque_high
-        self._error = np.empty(6)
         self.design_period = design_period
         self.design: TaskSpaceDesign | None = None
         """The last design; :meth:`torque` makes it."""
@@ -147,20 +146,30 @@ class CartesianImpedance:
 
     def torque_at(self, state: ArmState, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
         """As :meth:`torque`, from an :class:`ArmState` already computed at (q, dq), with the last :attr:`design`."""
-        # This runs at every physics step, where each NumPy call costs more than its arithmetic: the
-        # constants are made once in __init__, and the error is inlined.
         design = self.design
         assert design is not None, "torque_at needs a design: call torque first"
-        # The pose error [p_d − p, log3(R_d·Rᵀ)], base-aligned axes.
+        # The pose error [p_d − p, log3(R_d·Rᵀ)], base-aligned axes; the rest of the law is compiled
+        # (impedance_kernel.py), since this runs at every physics step.
         pose, target = state.pose, reference.pose
-        error = self._error
-        error[:3] = target.translation - pose.translation
-        error[3:] = pin.log3(target.rotation @ pose.rotation.T)
-        wrench = design.inertia @ (reference.accel - state.dj_dq)
-        wrench += self.stiffness * error
-        wrench += design.damping @ (reference.twist - state.twist)
-        tau_posture = self.gains.nullspace_stiffness * (self.posture - q) - design.posture_damping * dq
-        tau = state.jacobian.T @ wrench
-        tau += state.nle
-        tau += design.projector_t @ tau_posture
-        return np.minimum(np.maximum(tau, self._torque_low, out=tau), self._torque_high, out=tau)
+        tau = np.empty(len(q))
+        impedance_torque(
+            tau,
+            target.translation - pose.translation,
+            pin.log3(target.rotation @ pose.rotation.T),
+            state.jacobian,
+            q,
+            dq,
+            state.dj_dq,
+            state.nle,
+            reference.twist,
+            reference.accel,
+            design.inertia,
+            design.damping,
+            design.projector_t,
+            design.posture_damping,
+            self.stiffness,
+            self.gains.nullspace_stiffness,
+            self.posture,
+            self._torque_high,
+        )
+        return tau

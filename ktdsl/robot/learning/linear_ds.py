@@ -29,7 +29,8 @@ from numpy.typing import ArrayLike
 from ktdsl.errors import RobotError
 from ktdsl.robot.geometry.rotations import matrix_to_quat, quat_to_matrix, rotate, rotation_vector
 from ktdsl.robot.geometry.shapes import as_array
-from ktdsl.robot.geometry.vectors import clip_norm, norm
+from ktdsl.robot.geometry.vectors import norm
+from ktdsl.robot.learning.motion_kernels import fixed_speed_rates
 
 DEFAULT_SETTLE_TIME = 0.1
 """T_s, s: from 1 cm off to under 1 mm in about 0.25 s."""
@@ -67,6 +68,8 @@ class LinearDS:
         self.damping = 2.0 * np.sqrt(self.stiffness)
         self.settle_time = float(settle_time)
         self.max_angular_speed = float(max_angular_speed)
+        self._rates = np.empty(8)
+        """Scratch for the compiled step (motion_kernels.py): velocity, ω, distance, angle."""
         self._goal_rotation: tuple[bytes, np.ndarray] = (b"", np.eye(3))
         """The last goal orientation's quaternion bytes and matrix: a goal stays put for many steps."""
 
@@ -94,25 +97,17 @@ class LinearDS:
     def _step_fixed_speed(self, state: LinearDSState, goal: np.ndarray, dt: float) -> LinearDSState:
         p, q = state.pose[:3], state.pose[3:]
         offset = goal[:3] - p
-        distance = norm(offset)
-        wanted = offset * (min(self.speed, distance / self.settle_time) / distance) if distance > 0.0 else np.zeros(3)
-        velocity = state.twist[:3] + clip_norm(wanted - state.twist[:3], self.speed / self.settle_time * dt)
-        # Land on the goal rather than step over it.
-        p_next = goal[:3].copy() if norm(velocity) * dt >= distance else p + velocity * dt
-
         # rotation_vector and rotate spelled out, so the orientation's matrix is made once per step.
         r = quat_to_matrix(q)
         turn = pin.log3(self._rotation_of(goal[3:]) @ r.T)
-        angle = norm(turn)
-        # The time the position still needs: cruise to the braking radius, then about one T_s.
-        remaining = max(distance - self.speed * self.settle_time, 0.0) / self.speed + self.settle_time
-        wanted_rate = turn * (min(self.max_angular_speed, angle / remaining) / angle) if angle > 0.0 else np.zeros(3)
-        omega = state.twist[3:] + clip_norm(
-            wanted_rate - state.twist[3:], self.max_angular_speed / self.settle_time * dt
-        )
+        rates = self._rates
+        fixed_speed_rates(rates, offset, turn, state.twist, self.speed, self.settle_time, self.max_angular_speed, dt)
+        twist = rates[:6].copy()
+        distance, angle = rates[6], rates[7]
+        # Land on the goal rather than step over it.
+        p_next = goal[:3].copy() if norm(twist[:3]) * dt >= distance else p + twist[:3] * dt
+        omega = twist[3:]
         q_next = goal[3:].copy() if norm(omega) * dt >= angle else matrix_to_quat(pin.exp3(omega * dt) @ r, near=q)
-
-        twist = np.concatenate([velocity, omega])
         accel = (twist - state.twist) / dt
         return LinearDSState(np.concatenate([p_next, q_next]), twist, accel)
 

@@ -9,6 +9,7 @@ and a second teaching of the same demonstration prints the same text.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
@@ -20,6 +21,7 @@ from ktdsl.grammar.model import Atom, Primitive, Term
 from ktdsl.robot.geometry.rotations import matrix_to_quat, quat_to_matrix
 from ktdsl.robot.geometry.shapes import as_array
 from ktdsl.robot.learning.dmp import FitSettings, PositionDMP
+from ktdsl.robot.learning.motion_kernels import pose_dmp_rates
 from ktdsl.robot.learning.quaternion_dmp import QuaternionDMP
 
 DECIMALS = 4
@@ -83,6 +85,11 @@ class PoseDMP:
     def duration(self) -> float:
         return self.position.duration
 
+    @cached_property
+    def _weights(self) -> np.ndarray:
+        """Both DMPs' weights, shape (6, N), position rows first, as the compiled step takes them."""
+        return np.ascontiguousarray(np.vstack([self.position.weights, self.orientation.weights]))
+
     @property
     def start_pose(self) -> np.ndarray:
         """The demonstrated start (7,)."""
@@ -109,25 +116,32 @@ class PoseDMP:
         """Advance by ``dt`` s toward ``target``; ``rotation`` (3, 3) turns the forcing terms into the world.
 
         This is :meth:`PositionDMP.step <ktdsl.robot.learning.dmp.PositionDMP.step>` and :meth:`QuaternionDMP.step
-        <ktdsl.robot.learning.quaternion_dmp.QuaternionDMP.step>` at once, on 6-vectors [position, rotation vector]:
-        the same floating-point operations (the tests check the bits) in half the NumPy calls, since it runs
-        at every physics step.
+        <ktdsl.robot.learning.quaternion_dmp.QuaternionDMP.step>` at once, on 6-vectors [position, rotation vector],
+        with the arithmetic compiled (motion_kernels.py), since it runs at every physics step: the tests hold it
+        to the two to rounding error.
         """
-        position, orientation = self.position, self.orientation
-        k = position.stiffness
-        v = state.twist / tau
-        features = position.basis.at(state.s)
-        forcing = np.concatenate(
-            [rotation @ (position.weights @ features), rotation @ (orientation.weights @ features)]
-        )
+        position = self.position
         r = quat_to_matrix(state.q)
-        error = np.concatenate([target.goal[:3] - state.p, pin.log3(target.goal_rotation @ r.T)])
-        vd = k * error - position.damping * v - target.start_error * state.s + k * forcing
-        v = v + tau * vd * dt
-        move = tau * v * dt
-        q = matrix_to_quat(pin.exp3(move[3:]) @ r, near=state.q)
+        rates = np.empty(18)
+        pose_dmp_rates(
+            rates,
+            state.s,
+            position.basis.centers,
+            position.basis.widths,
+            self._weights,
+            rotation,
+            target.goal[:3] - state.p,
+            pin.log3(target.goal_rotation @ r.T),
+            state.twist,
+            target.start_error,
+            position.stiffness,
+            position.damping,
+            tau,
+            dt,
+        )
+        q = matrix_to_quat(pin.exp3(rates[3:6]) @ r, near=state.q)
         s = position.phase_after(state.s, dt, tau)
-        return PoseDMPState(state.p + move[:3], q, tau * v, tau * tau * vd, s)
+        return PoseDMPState(state.p + rates[:3], q, rates[6:12], rates[12:], s)
 
     def to_primitive(self, head: Term, frame: str = "world") -> Primitive:
         """A ``dmp`` primitive named ``head`` whose poses are in ``frame``, rounded to :data:`DECIMALS`."""

@@ -76,7 +76,7 @@ def test_from_primitive_rejects_malformed_primitives():
         PoseDMP.from_primitive(primitive.model_copy(update={"motion": "linear"}))
 
 
-def test_the_pose_step_is_the_position_and_orientation_steps_to_the_bit():
+def test_the_compiled_pose_step_is_the_position_and_orientation_steps_to_rounding_error():
     t, poses = demo(1)
     dmp = PoseDMP.from_primitive(PoseDMP.fit(t, poses).to_primitive(HEAD))
     start = poses[0] + np.array([0.02, -0.01, 0.03, 0.0, 0.0, 0.0, 0.0])
@@ -92,7 +92,10 @@ def test_the_pose_step_is_the_position_and_orientation_steps_to_the_bit():
         state = dmp.step(state, 0.002, dmp.target(start, goal), 1.5, frame.rotation)
         p = dmp.position.step(p, 0.002, start[:3], goal[:3], 1.5, frame.rotation)
         q = dmp.orientation.step(q, 0.002, start[3:], goal[3:], 1.5, frame.rotation)
-        assert np.array_equal(state.p, p.p) and np.array_equal(state.q, q.q)
-        assert np.array_equal(state.twist, np.concatenate([p.pd, q.omega]))
-        assert np.array_equal(state.accel, np.concatenate([p.pdd, q.omegad]))
+        # Over 3 s of steps the compiled sums (other order, other rounding) stay within 1e-12 of NumPy's.
+        close = {"rtol": 0.0, "atol": 1e-12}
+        np.testing.assert_allclose(state.p, p.p, **close)
+        np.testing.assert_allclose(state.q, q.q, **close)
+        np.testing.assert_allclose(state.twist, np.concatenate([p.pd, q.omega]), **close)
+        np.testing.assert_allclose(state.accel, np.concatenate([p.pdd, q.omegad]), atol=1e-9, rtol=0.0)
         assert state.s == p.s == q.s
