@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
-from ktdsl.robot.control.impedance_kernel import impedance_torque
+from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base
 
 DESIGN_PERIOD = 0.01
 """s between two designs of Λ, D and Nᵀ: the supervisor's tick, 5 physics steps of 2 ms. In that time
@@ -19,19 +19,39 @@ _SLACK = 1e-9
 
 
 class CartesianReference(NamedTuple):
-    """A TCP set-point in the arm's base frame."""
+    """A TCP set-point in the arm's base frame, as arrays: the compiled law reads them at every step."""
 
-    pose: pin.SE3
-    """Desired TCP pose."""
+    rotation: np.ndarray
+    """Desired TCP orientation, shape (3, 3)."""
+    translation: np.ndarray
+    """Desired TCP position, m, shape (3,)."""
     twist: np.ndarray
     """Desired TCP twist [v, ω], shape (6,), base-aligned axes (as the Jacobian's rows)."""
     accel: np.ndarray
     """Desired TCP acceleration [a, α], shape (6,), base-aligned axes; the feed-forward term."""
 
     @classmethod
+    def at(cls, pose: pin.SE3, twist: np.ndarray, accel: np.ndarray) -> CartesianReference:
+        """The set-point ``pose`` moving at ``twist`` (6,) with ``accel`` (6,)."""
+        return cls(pose.rotation.copy(), pose.translation.copy(), np.asarray(twist, float), np.asarray(accel, float))
+
+    @classmethod
     def hold(cls, pose: pin.SE3) -> CartesianReference:
         """Stay at ``pose``: zero velocity and acceleration."""
-        return cls(pin.SE3(pose), np.zeros(6), np.zeros(6))
+        return cls.at(pose, np.zeros(6), np.zeros(6))
+
+    @classmethod
+    def from_world(cls, pose: np.ndarray, twist: np.ndarray, accel: np.ndarray, base: np.ndarray) -> CartesianReference:
+        """A world-frame reference, pose (7,) ``[x, y, z, qw, qx, qy, qz]``, twist and accel (6,), in the base
+        frame whose world pose is the homogeneous ``base`` (4, 4)."""
+        rotation, rest = np.empty((3, 3)), np.empty(15)
+        reference_to_base(rotation, rest, pose, twist, accel, base)
+        return cls(rotation, rest[:3], rest[3:9], rest[9:])
+
+    @property
+    def pose(self) -> pin.SE3:
+        """The desired TCP pose."""
+        return pin.SE3(self.rotation, self.translation)
 
 
 @dataclass(frozen=True)
@@ -148,14 +168,13 @@ class CartesianImpedance:
         """As :meth:`torque`, from an :class:`ArmState` already computed at (q, dq), with the last :attr:`design`."""
         design = self.design
         assert design is not None, "torque_at needs a design: call torque first"
-        # The pose error [p_d − p, log3(R_d·Rᵀ)], base-aligned axes; the rest of the law is compiled
-        # (impedance_kernel.py), since this runs at every physics step.
-        pose, target = state.pose, reference.pose
+        # The whole law is compiled (impedance_kernel.py), since this runs at every physics step.
         tau = np.empty(len(q))
         impedance_torque(
             tau,
-            target.translation - pose.translation,
-            pin.log3(target.rotation @ pose.rotation.T),
+            state.pose.homogeneous,
+            reference.rotation,
+            reference.translation,
             state.jacobian,
             q,
             dq,

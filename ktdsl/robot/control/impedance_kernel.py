@@ -3,7 +3,7 @@
 Measured on this machine, the law as a dozen NumPy calls cost 16 µs a step against 17 µs for MuJoCo's own
 step of the whole kitchen with its particles (``kt bench sim``): each small NumPy call costs about a
 microsecond whatever its arithmetic. Compiled, the same arithmetic costs well under one. The kinematics
-(Pinocchio) and the rotation error (``pin.log3``) stay outside; what is here is products and sums.
+(Pinocchio) stay outside; the SO(3) maps are so3_kernels.py's, held to Pinocchio's by tests.
 """
 
 from __future__ import annotations
@@ -11,12 +11,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ktdsl.robot.geometry.so3_kernels import log3_into, quat_to_matrix_into, times_transpose_into
+
 
 @njit(cache=True, nogil=True)
 def impedance_torque(
     out: np.ndarray,
-    position_error: np.ndarray,
-    rotation_error: np.ndarray,
+    tcp: np.ndarray,
+    target_rotation: np.ndarray,
+    target_translation: np.ndarray,
     jacobian: np.ndarray,
     q: np.ndarray,
     dq: np.ndarray,
@@ -35,9 +38,13 @@ def impedance_torque(
 ) -> None:
     """``out`` (7,) ← Jᵀ[Λ(a_d − J̇q̇) + K·e + D(ẋ_d − J·q̇)] + nle + Nᵀ[K₀(q₀ − q) − D₀q̇], clipped at ±limits.
 
-    ``e`` is [``position_error``, ``rotation_error``]; shapes as in :class:`~ktdsl.robot.control.
-    cartesian_impedance.CartesianImpedance`, whose docstring derives the law.
+    ``tcp`` (4, 4) is the TCP's homogeneous pose; e = [p_d − p, log3(R_d·Rᵀ)]. Shapes as in
+    :class:`~ktdsl.robot.control.cartesian_impedance.CartesianImpedance`, whose docstring derives the law.
     """
+    relative = np.empty((3, 3))
+    times_transpose_into(relative, target_rotation, tcp[:3, :3])
+    rotation_error = np.empty(3)
+    log3_into(rotation_error, relative)
     rows, joints = jacobian.shape
     accel_error = np.empty(rows)
     twist_error = np.empty(rows)
@@ -49,7 +56,7 @@ def impedance_torque(
         accel_error[i] = accel_wanted[i] - dj_dq[i]
         twist_error[i] = twist_wanted[i] - twist
     for i in range(rows):
-        error = position_error[i] if i < 3 else rotation_error[i - 3]
+        error = target_translation[i] - tcp[i, 3] if i < 3 else rotation_error[i - 3]
         total = stiffness[i] * error
         for k in range(rows):
             total += inertia[i, k] * accel_error[k] + damping[i, k] * twist_error[k]
@@ -64,3 +71,27 @@ def impedance_torque(
         for k in range(joints):
             total += projector_t[j, k] * tau_posture[k]
         out[j] = min(max(total, -torque_limits[j]), torque_limits[j])
+
+
+@njit(cache=True, nogil=True)
+def reference_to_base(
+    rotation: np.ndarray, rest: np.ndarray, pose: np.ndarray, twist: np.ndarray, accel: np.ndarray, base: np.ndarray
+) -> None:
+    """A world-frame reference in the base frame whose world pose is ``base`` (4, 4).
+
+    ``rotation`` (3, 3) ← Bᵀ·R(q); ``rest`` (15,) ← [Bᵀ(p − b), Bᵀ-turned twist halves, Bᵀ-turned accel halves].
+    """
+    world = np.empty((3, 3))
+    quat_to_matrix_into(world, pose[3:])
+    for i in range(3):
+        for j in range(3):
+            rotation[i, j] = base[0, i] * world[0, j] + base[1, i] * world[1, j] + base[2, i] * world[2, j]
+    for i in range(3):
+        rest[i] = (
+            base[0, i] * (pose[0] - base[0, 3])
+            + base[1, i] * (pose[1] - base[1, 3])
+            + base[2, i] * (pose[2] - base[2, 3])
+        )
+        for half in range(0, 6, 3):
+            rest[3 + half + i] = base[0, i] * twist[half] + base[1, i] * twist[half + 1] + base[2, i] * twist[half + 2]
+            rest[9 + half + i] = base[0, i] * accel[half] + base[1, i] * accel[half + 1] + base[2, i] * accel[half + 2]

@@ -1,4 +1,4 @@
-"""SO(3) maps for compiled code: quaternion ↔ matrix, exp and log, callable from numba kernels.
+"""SO(3) maps for compiled code: quaternion ↔ matrix, exp, log and a·bᵀ, callable from numba kernels.
 
 Everywhere else these are Pinocchio's (rotations.py). A numba kernel cannot call Pinocchio, and from
 Python each Pinocchio call with its array conversions costs 1-2 µs: at every 2 ms physics step the
@@ -133,3 +133,11 @@ def log3_into(out: np.ndarray, r: np.ndarray) -> None:
         norm = math.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
         for k in range(3):
             out[k] = sign * theta * axis[k] / norm
+
+
+@njit(cache=True, nogil=True)
+def times_transpose_into(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """``out`` (3, 3) ← a·bᵀ."""
+    for i in range(3):
+        for j in range(3):
+            out[i, j] = a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]

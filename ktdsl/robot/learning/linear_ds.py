@@ -23,14 +23,12 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.geometry.rotations import matrix_to_quat, quat_to_matrix, rotate, rotation_vector
+from ktdsl.robot.geometry.rotations import rotate, rotation_vector
 from ktdsl.robot.geometry.shapes import as_array
-from ktdsl.robot.geometry.vectors import norm
-from ktdsl.robot.learning.motion_kernels import fixed_speed_rates
+from ktdsl.robot.learning.motion_kernels import FOA_OUT, fixed_speed_step
 
 DEFAULT_SETTLE_TIME = 0.1
 """T_s, s: from 1 cm off to under 1 mm in about 0.25 s."""
@@ -68,10 +66,6 @@ class LinearDS:
         self.damping = 2.0 * np.sqrt(self.stiffness)
         self.settle_time = float(settle_time)
         self.max_angular_speed = float(max_angular_speed)
-        self._rates = np.empty(8)
-        """Scratch for the compiled step (motion_kernels.py): velocity, ω, distance, angle."""
-        self._goal_rotation: tuple[bytes, np.ndarray] = (b"", np.eye(3))
-        """The last goal orientation's quaternion bytes and matrix: a goal stays put for many steps."""
 
     def start(self, pose: ArrayLike, twist: ArrayLike | None = None) -> LinearDSState:
         """Begin at ``pose`` (7,) with velocity ``twist`` (6,) (default at rest)."""
@@ -95,24 +89,6 @@ class LinearDS:
         return LinearDSState(pose, twist, accel)
 
     def _step_fixed_speed(self, state: LinearDSState, goal: np.ndarray, dt: float) -> LinearDSState:
-        p, q = state.pose[:3], state.pose[3:]
-        offset = goal[:3] - p
-        # rotation_vector and rotate spelled out, so the orientation's matrix is made once per step.
-        r = quat_to_matrix(q)
-        turn = pin.log3(self._rotation_of(goal[3:]) @ r.T)
-        rates = self._rates
-        fixed_speed_rates(rates, offset, turn, state.twist, self.speed, self.settle_time, self.max_angular_speed, dt)
-        twist = rates[:6].copy()
-        distance, angle = rates[6], rates[7]
-        # Land on the goal rather than step over it.
-        p_next = goal[:3].copy() if norm(twist[:3]) * dt >= distance else p + twist[:3] * dt
-        omega = twist[3:]
-        q_next = goal[3:].copy() if norm(omega) * dt >= angle else matrix_to_quat(pin.exp3(omega * dt) @ r, near=q)
-        accel = (twist - state.twist) / dt
-        return LinearDSState(np.concatenate([p_next, q_next]), twist, accel)
-
-    def _rotation_of(self, quat: np.ndarray) -> np.ndarray:
-        key = quat.tobytes()
-        if self._goal_rotation[0] != key:
-            self._goal_rotation = (key, quat_to_matrix(quat))
-        return self._goal_rotation[1]
+        out = np.empty(FOA_OUT)
+        fixed_speed_step(out, state.pose, state.twist, goal, self.speed, self.settle_time, self.max_angular_speed, dt)
+        return LinearDSState(out[:7], out[7:13], out[13:])

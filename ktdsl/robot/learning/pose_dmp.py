@@ -21,7 +21,7 @@ from ktdsl.grammar.model import Atom, Primitive, Term
 from ktdsl.robot.geometry.rotations import matrix_to_quat, quat_to_matrix
 from ktdsl.robot.geometry.shapes import as_array
 from ktdsl.robot.learning.dmp import FitSettings, PositionDMP
-from ktdsl.robot.learning.motion_kernels import pose_dmp_rates
+from ktdsl.robot.learning.motion_kernels import POSE_DMP_OUT, pose_dmp_step
 from ktdsl.robot.learning.quaternion_dmp import QuaternionDMP
 
 DECIMALS = 4
@@ -121,27 +121,27 @@ class PoseDMP:
         to the two to rounding error.
         """
         position = self.position
-        r = quat_to_matrix(state.q)
-        rates = np.empty(18)
-        pose_dmp_rates(
-            rates,
+        out = np.empty(POSE_DMP_OUT)
+        pose_dmp_step(
+            out,
+            state.p,
+            state.q,
+            state.twist,
             state.s,
             position.basis.centers,
             position.basis.widths,
             self._weights,
             rotation,
-            target.goal[:3] - state.p,
-            pin.log3(target.goal_rotation @ r.T),
-            state.twist,
+            target.goal,
+            target.goal_rotation,
             target.start_error,
             position.stiffness,
             position.damping,
+            position.gamma,
             tau,
             dt,
         )
-        q = matrix_to_quat(pin.exp3(rates[3:6]) @ r, near=state.q)
-        s = position.phase_after(state.s, dt, tau)
-        return PoseDMPState(state.p + rates[:3], q, rates[6:12], rates[12:], s)
+        return PoseDMPState(out[:3], out[3:7], out[7:13], out[13:19], float(out[19]))
 
     def to_primitive(self, head: Term, frame: str = "world") -> Primitive:
         """A ``dmp`` primitive named ``head`` whose poses are in ``frame``, rounded to :data:`DECIMALS`."""

@@ -21,7 +21,7 @@ from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.robot.geometry.frames import reach_pose
-from ktdsl.robot.geometry.rotations import pose_to_se3, se3_to_pose
+from ktdsl.robot.geometry.rotations import se3_to_pose
 from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source, motion_done
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
@@ -126,6 +126,7 @@ class SimRobotManager:
         """Where each object was last seen at rest: motions framed on one carried off by the person aim there."""
         base = self.arm_model.base_pose
         self._base_rotation = base.rotation.copy()
+        self._base_homogeneous = base.homogeneous
         self._goal_frame_poses: dict[str, tuple[ObjectPose, np.ndarray]] = {}
 
     # The control loop ---------------------------------------------------------------------------------
@@ -450,12 +451,7 @@ class SimRobotManager:
         self._events.append(GripperEvent(pending.command, near=pending.near, holding=pending.holding))
 
     def _to_base(self, reference) -> CartesianReference:
-        rotation = self._base_rotation
-        pose = self.arm_model.to_base(pose_to_se3(reference.pose))
-        # Each row of (2, 3) @ R is one half, linear or angular, turned by Rᵀ: both in one product.
-        twist = (reference.twist.reshape(2, 3) @ rotation).ravel()
-        accel = (reference.accel.reshape(2, 3) @ rotation).ravel()
-        return CartesianReference(pose, twist, accel)
+        return CartesianReference.from_world(reference.pose, reference.twist, reference.accel, self._base_homogeneous)
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> tuple[int, ...]:

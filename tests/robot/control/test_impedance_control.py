@@ -39,7 +39,7 @@ def circle(centre: np.ndarray, rotation: np.ndarray, radius: float, speed: float
         p = centre + radius * np.array([np.sin(a), np.cos(a), 0.0])
         v = radius * da * tangent
         acc = radius * dda * tangent + radius * da**2 * radial
-        return CartesianReference(pin.SE3(rotation, p), np.r_[v, 0, 0, 0], np.r_[acc, 0, 0, 0])
+        return CartesianReference.at(pin.SE3(rotation, p), np.r_[v, 0, 0, 0], np.r_[acc, 0, 0, 0])
 
     return reference
 

@@ -70,13 +70,13 @@ def test_execute_to_teach_has_no_torque_jump():
     arm, switch = make_switch()
     switch.switch(ControlMode.EXECUTE, arm.data.time, arm.q, arm.dq)
     start = switch.reference.pose
-    moving = CartesianReference(pin.SE3(start.rotation, start.translation), np.r_[0.0, 0.2, 0, 0, 0, 0], np.zeros(6))
+    moving = CartesianReference.at(pin.SE3(start.rotation, start.translation), np.r_[0.0, 0.2, 0, 0, 0, 0], np.zeros(6))
     run(arm, switch, 200)
     torques = []
     for _ in range(100):
         pose = pin.SE3(start.rotation, start.translation + [0, 0.2 * 0.002, 0])
         start = pose
-        switch.track(moving._replace(pose=pose))
+        switch.track(moving._replace(translation=pose.translation))
         torques.append(switch.torque(arm.data.time, arm.q, arm.dq))
         arm.apply(torques[-1])
         step(arm)

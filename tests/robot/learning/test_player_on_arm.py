@@ -24,7 +24,7 @@ def run_on_arm(arm, control, player, seconds):
     worst = 0.0
     for k in range(int(round(seconds / dt))):
         ref = player.step(dt)
-        tau = control.torque(arm.q, arm.dq, CartesianReference(pose_to_se3(ref.pose), ref.twist, ref.accel))
+        tau = control.torque(arm.q, arm.dq, CartesianReference.at(pose_to_se3(ref.pose), ref.twist, ref.accel))
         arm.apply(tau)
         mujoco.mj_step(arm.model, arm.data)
         tcp = se3_to_pose(arm.tcp_pose_base())

@@ -75,7 +75,7 @@ class Rig:
             curve = (60 * s - 180 * s**2 + 120 * s**3) / seconds**2
             delta = goal - start.translation
             pose = pin.SE3(start.rotation, start.translation + shape * delta)
-            self.switch.track(CartesianReference(pose, np.r_[rate * delta, 0, 0, 0], np.r_[curve * delta, 0, 0, 0]))
+            self.switch.track(CartesianReference.at(pose, np.r_[rate * delta, 0, 0, 0], np.r_[curve * delta, 0, 0, 0]))
             self.step()
 
     def shake(self, amplitude: np.ndarray, hz: float, seconds: float) -> None:
@@ -88,7 +88,7 @@ class Rig:
             p = centre.translation + envelope * amplitude * np.sin(w * t)
             v = envelope * amplitude * w * np.cos(w * t)
             a = -envelope * amplitude * w * w * np.sin(w * t)
-            self.switch.track(CartesianReference(pin.SE3(centre.rotation, p), np.r_[v, 0, 0, 0], np.r_[a, 0, 0, 0]))
+            self.switch.track(CartesianReference.at(pin.SE3(centre.rotation, p), np.r_[v, 0, 0, 0], np.r_[a, 0, 0, 0]))
             self.step()
 
 
