@@ -35,8 +35,6 @@ class ArmState(NamedTuple):
 
     pose: pin.SE3
     """TCP pose in the base frame."""
-    twist: np.ndarray
-    """TCP twist [v, ω], shape (6,), base-aligned axes at the TCP (LOCAL_WORLD_ALIGNED)."""
     jacobian: np.ndarray
     """TCP Jacobian, shape (6, 7), LOCAL_WORLD_ALIGNED."""
     dj_dq: np.ndarray
@@ -125,7 +123,7 @@ class ArmModel:
         return _symmetric(pin.crba(self.model, self.data, q))
 
     def state(self, q: np.ndarray, dq: np.ndarray, masses: bool = True) -> ArmState:
-        """Pose, twist, Jacobian, J̇·dq, nle, and M and M⁻¹ if ``masses``, at (q, dq), shapes (7,), in one pass."""
+        """Pose, Jacobian, J̇·dq, nle, and M and M⁻¹ if ``masses``, at (q, dq), shapes (7,), in one pass."""
         model, data, frame = self.model, self.data, self.tcp_frame
         if masses:
             pin.computeAllTerms(model, data, q, dq)
@@ -143,7 +141,7 @@ class ArmModel:
         pose = pin.updateFramePlacement(model, data, frame)
         jac = pin.getFrameJacobian(model, data, frame, LWA)
         dj_dq = pin.getFrameClassicalAcceleration(model, data, frame, LWA).vector
-        return ArmState(pose, jac @ dq, jac, dj_dq, mass, mass_inv, nle)
+        return ArmState(pose, jac, dj_dq, mass, mass_inv, nle)
 
 
 _STRICT_LOWER = ~np.triu(np.ones((7, 7), dtype=bool))

@@ -9,7 +9,12 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
-from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base
+from ktdsl.robot.control.impedance_kernel import (
+    design_from_modes,
+    impedance_torque,
+    reference_to_base,
+    task_space_gram,
+)
 
 DESIGN_PERIOD = 0.01
 """s between two designs of Λ, D and Nᵀ: the supervisor's tick, 5 physics steps of 2 ms. In that time
@@ -121,8 +126,6 @@ class CartesianImpedance:
         self.stiffness = np.array([g.translational] * 3 + [g.rotational] * 3)
         self.posture = model.profile.home_q.copy() if posture is None else np.array(posture, dtype=float)
         self._sqrt_k = np.sqrt(self.stiffness)
-        self._sqrt_k_column = self._sqrt_k[:, None]
-        self._eye7 = np.eye(model.model.nv)
         self._min_omega2 = g.min_mode_frequency**2
         self._two_zeta = 2.0 * g.damping_ratio
         self._two_zeta_posture = 2.0 * g.nullspace_damping_ratio
@@ -151,17 +154,15 @@ class CartesianImpedance:
         """Λ(q), D(q), Nᵀ(q) and D₀(q) from an :class:`ArmState` computed with its mass matrices."""
         assert state.mass is not None and state.mass_inv is not None
         jac = state.jacobian
-        jac_t = jac.T
-        jm_inv = jac @ state.mass_inv
-        sqrt_k_column = self._sqrt_k_column
-        omega2, modes = np.linalg.eigh(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k)
-        omega2 = np.maximum(omega2, self._min_omega2, out=omega2)
-        k_modes = sqrt_k_column * modes
-        k_modes_t = k_modes.T
-        lam = (k_modes / omega2) @ k_modes_t
-        damping = (k_modes * (self._two_zeta / np.sqrt(omega2, out=omega2))) @ k_modes_t
+        rows, joints = jac.shape
+        gram, jm_inv = np.empty((rows, rows)), np.empty((rows, joints))
+        task_space_gram(gram, jm_inv, jac, state.mass_inv, self._sqrt_k)
+        omega2, modes = np.linalg.eigh(gram)
+        lam, damping, projector_t = np.empty((rows, rows)), np.empty((rows, rows)), np.empty((joints, joints))
+        design_from_modes(
+            lam, damping, projector_t, omega2, modes, jac, jm_inv, self._sqrt_k, self._min_omega2, self._two_zeta
+        )
         d_posture = self._two_zeta_posture * np.sqrt(self.gains.nullspace_stiffness * state.mass.diagonal())
-        projector_t = self._eye7 - jac_t @ (lam @ jm_inv)
         return TaskSpaceDesign(lam, damping, projector_t, d_posture)
 
     def torque_at(self, state: ArmState, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:

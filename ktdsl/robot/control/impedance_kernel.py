@@ -8,6 +8,8 @@ microsecond whatever its arithmetic. Compiled, the same arithmetic costs well un
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -95,3 +97,72 @@ def reference_to_base(
         for half in range(0, 6, 3):
             rest[3 + half + i] = base[0, i] * twist[half] + base[1, i] * twist[half + 1] + base[2, i] * twist[half + 2]
             rest[9 + half + i] = base[0, i] * accel[half] + base[1, i] * accel[half + 1] + base[2, i] * accel[half + 2]
+
+
+@njit(cache=True, nogil=True)
+def task_space_gram(
+    gram: np.ndarray, jm_inv: np.ndarray, jacobian: np.ndarray, mass_inv: np.ndarray, sqrt_k: np.ndarray
+) -> None:
+    """``jm_inv`` (6, 7) ← J·M⁻¹ and ``gram`` (6, 6) ← K^½·J·M⁻¹·Jᵀ·K^½, the matrix the design diagonalises."""
+    rows, joints = jacobian.shape
+    for i in range(rows):
+        for j in range(joints):
+            total = 0.0
+            for k in range(joints):
+                total += jacobian[i, k] * mass_inv[k, j]
+            jm_inv[i, j] = total
+    for i in range(rows):
+        for j in range(rows):
+            total = 0.0
+            for k in range(joints):
+                total += jm_inv[i, k] * jacobian[j, k]
+            gram[i, j] = sqrt_k[i] * total * sqrt_k[j]
+
+
+@njit(cache=True, nogil=True)
+def design_from_modes(
+    inertia: np.ndarray,
+    damping: np.ndarray,
+    projector_t: np.ndarray,
+    omega2: np.ndarray,
+    modes: np.ndarray,
+    jacobian: np.ndarray,
+    jm_inv: np.ndarray,
+    sqrt_k: np.ndarray,
+    min_omega2: float,
+    two_zeta: float,
+) -> None:
+    """Λ = K^½·V·diag(ω⁻²)·Vᵀ·K^½, D = 2ζ·K^½·V·diag(ω⁻¹)·Vᵀ·K^½ and Nᵀ = I − Jᵀ·Λ·J·M⁻¹ from the eigen-pairs
+    (``omega2`` (6,), ``modes`` (6, 6) as columns) of :func:`task_space_gram`; modes slower than ``min_omega2``
+    count as that fast."""
+    rows, joints = jacobian.shape
+    inverse_omega2 = np.empty(rows)
+    inverse_omega = np.empty(rows)
+    for m in range(rows):
+        w2 = max(omega2[m], min_omega2)
+        inverse_omega2[m] = 1.0 / w2
+        inverse_omega[m] = two_zeta / math.sqrt(w2)
+    for i in range(rows):
+        for j in range(rows):
+            lam = 0.0
+            dmp = 0.0
+            for m in range(rows):
+                product = modes[i, m] * modes[j, m]
+                lam += product * inverse_omega2[m]
+                dmp += product * inverse_omega[m]
+            inertia[i, j] = sqrt_k[i] * lam * sqrt_k[j]
+            damping[i, j] = sqrt_k[i] * dmp * sqrt_k[j]
+    # Λ·J·M⁻¹ (6, 7), then Nᵀ = I − Jᵀ·(Λ·J·M⁻¹).
+    lam_jm = np.empty((rows, joints))
+    for i in range(rows):
+        for j in range(joints):
+            total = 0.0
+            for k in range(rows):
+                total += inertia[i, k] * jm_inv[k, j]
+            lam_jm[i, j] = total
+    for i in range(joints):
+        for j in range(joints):
+            total = 0.0
+            for k in range(rows):
+                total += jacobian[k, i] * lam_jm[k, j]
+            projector_t[i, j] = (1.0 if i == j else 0.0) - total

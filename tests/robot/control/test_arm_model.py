@@ -105,7 +105,13 @@ def test_state_agrees_with_single_queries_and_bias_acceleration(sim):
     np.testing.assert_allclose(state.jacobian, model.jacobian(q), atol=1e-12)
     np.testing.assert_allclose(state.mass, model.mass(q), atol=1e-12)
     np.testing.assert_allclose(state.nle, model.nle(q, dq), atol=1e-12)
-    np.testing.assert_allclose(state.twist, model.jacobian(q) @ dq, atol=1e-12)
+    # Without the masses (most steps) the lean pass gives the same kinematics and bias torques.
+    lean = model.state(q, dq, masses=False)
+    assert lean.mass is None and lean.mass_inv is None
+    np.testing.assert_array_equal(lean.pose.homogeneous, state.pose.homogeneous)
+    np.testing.assert_array_equal(lean.jacobian, state.jacobian)
+    np.testing.assert_array_equal(lean.dj_dq, state.dj_dq)
+    np.testing.assert_allclose(lean.nle, state.nle, rtol=0.0, atol=1e-12)
     # J̇·dq against the time derivative of J along dq, by central differences.
     eps = 1e-6
     jdot = (model.jacobian(q + eps * dq) - model.jacobian(q - eps * dq)) / (2 * eps)

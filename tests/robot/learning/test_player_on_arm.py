@@ -29,8 +29,7 @@ def run_on_arm(arm, control, player, seconds):
         mujoco.mj_step(arm.model, arm.data)
         tcp = se3_to_pose(arm.tcp_pose_base())
         worst = max(worst, float(np.linalg.norm(tcp[:3] - ref.pose[:3])))
-        state = control.model.state(arm.q, arm.dq)
-        if player.done(tcp, np.asarray(state.twist)):
+        if player.done(tcp, control.model.jacobian(arm.q) @ arm.dq):
             return (k + 1) * dt, worst, tcp
     return None, worst, tcp
 
