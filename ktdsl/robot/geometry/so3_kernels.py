@@ -141,3 +141,13 @@ def times_transpose_into(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
     for i in range(3):
         for j in range(3):
             out[i, j] = a[i, 0] * b[j, 0] + a[i, 1] * b[j, 1] + a[i, 2] * b[j, 2]
+
+
+@njit(cache=True, nogil=True)
+def quat_multiply_into(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """``out`` (4,) ← the Hamilton product a ⊗ b, term for term as MuJoCo's ``mju_mulQuat``."""
+    w = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3]
+    x = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2]
+    y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1]
+    z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]
+    out[0], out[1], out[2], out[3] = w, x, y, z

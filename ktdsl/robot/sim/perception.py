@@ -16,6 +16,7 @@ import numpy as np
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.geometry.vectors import norm
+from ktdsl.robot.sim.perception_kernel import perceived_poses
 from ktdsl.robot.sim.scene import MOUNT_SITE
 from ktdsl.robot.sim.world import World
 
@@ -79,6 +80,7 @@ class Perception:
         self._rng = np.random.default_rng(seed)
         self._base = world.site_id(base_site)
         self._bodies = {name: world.body_id(name) for name in world.objects}
+        self._body_ids = np.array(list(self._bodies.values()), dtype=np.int64)
         self._poses: dict[str, ObjectPose] = {}
         self._held: str | None = None
         self._hidden: set[str] = set()
@@ -156,32 +158,26 @@ class Perception:
         noise_pos = self._rng.normal(0.0, 1.0, (len(self._bodies), 3)) * self._pos_noise
         noise_rot = self._rng.normal(0.0, 1.0, (len(self._bodies), 3)) * self._rot_noise
         occluded = self._rng.random(len(self._bodies)) < self._dropout
-        xpos, xquat = data.xpos, data.xquat
-        for k, (name, body) in enumerate(self._bodies.items()):
-            held = name == self._held
+        jitter = np.zeros((len(self._bodies), 3))
+        skipped = []
+        for k, name in enumerate(self._bodies):
             if (name in self._hidden or (occlusion and occluded[k])) and name in self._poses:
-                self._poses[name] = _replace_flags(self._poses[name], stale=True, held=held)
-                continue
-            pos = xpos[body] + noise_pos[k]
-            if name in self._jitter:
+                skipped.append(k)
+            elif name in self._jitter:
                 sigma, rng = self._jitter[name]
-                pos = pos + rng.normal(0.0, sigma, 3)
-            quat = xquat[body].copy()
-            if self._rot_noise > 0:
-                delta = np.zeros(4)
-                mujoco.mju_axisAngle2Quat(delta, _unit(noise_rot[k]), float(np.linalg.norm(noise_rot[k])))
-                mujoco.mju_mulQuat(quat, delta, xquat[body])
-            quat_base = np.zeros(4)
-            mujoco.mju_mulQuat(quat_base, base_inv, quat)
-            self._poses[name] = ObjectPose(
-                name, pos, quat, base_rot.T @ (pos - base_pos), quat_base, now, stale=False, held=held
-            )
-
-
-def _unit(vector: np.ndarray) -> np.ndarray:
-    norm = np.linalg.norm(vector)
-    return vector / norm if norm > 0 else np.array([1.0, 0.0, 0.0])
-
+                jitter[k] = rng.normal(0.0, sigma, 3)
+        n = len(self._bodies)
+        pos, quat, pos_base, quat_base = np.empty((n, 3)), np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 4))
+        perceived_poses(
+            pos, quat, pos_base, quat_base, data.xpos, data.xquat, self._body_ids, noise_pos, jitter, noise_rot,
+            base_pos, base_rot, base_inv,
+        )  # fmt: skip
+        for k, name in enumerate(self._bodies):
+            held = name == self._held
+            if skipped and k in skipped:
+                self._poses[name] = _replace_flags(self._poses[name], stale=True, held=held)
+            else:
+                self._poses[name] = ObjectPose(name, pos[k], quat[k], pos_base[k], quat_base[k], now, False, held)
 
 def _replace_flags(pose: ObjectPose, stale: bool, held: bool) -> ObjectPose:
     return ObjectPose(pose.name, pose.pos, pose.quat, pose.pos_base, pose.quat_base, pose.stamp, stale, held)
