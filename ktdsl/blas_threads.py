@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 from threadpoolctl import threadpool_limits
 
 
@@ -14,4 +16,7 @@ def use_one_blas_thread() -> None:
     ``fit_weights`` on a teaching that takes 12 s alone. One thread gives the same results, as each
     product's sums run in the same order.
     """
+    # threadpoolctl limits the libraries loaded now; SciPy's own OpenBLAS, which numba's eigh loads at the
+    # first impedance design, reads the variable when it loads.
+    os.environ["OPENBLAS_NUM_THREADS"] = "1"
     threadpool_limits(limits=1, user_api="blas")

@@ -9,12 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
-from ktdsl.robot.control.impedance_kernel import (
-    design_from_modes,
-    impedance_torque,
-    reference_to_base,
-    task_space_gram,
-)
+from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base, task_space_design
 
 DESIGN_PERIOD = 0.01
 """s between two designs of Λ, D and Nᵀ: the supervisor's tick, 5 physics steps of 2 ms. In that time
@@ -155,12 +150,9 @@ class CartesianImpedance:
         assert state.mass is not None and state.mass_inv is not None
         jac = state.jacobian
         rows, joints = jac.shape
-        gram, jm_inv = np.empty((rows, rows)), np.empty((rows, joints))
-        task_space_gram(gram, jm_inv, jac, state.mass_inv, self._sqrt_k)
-        omega2, modes = np.linalg.eigh(gram)
         lam, damping, projector_t = np.empty((rows, rows)), np.empty((rows, rows)), np.empty((joints, joints))
-        design_from_modes(
-            lam, damping, projector_t, omega2, modes, jac, jm_inv, self._sqrt_k, self._min_omega2, self._two_zeta
+        task_space_design(
+            lam, damping, projector_t, jac, state.mass_inv, self._sqrt_k, self._min_omega2, self._two_zeta
         )
         d_posture = self._two_zeta_posture * np.sqrt(self.gains.nullspace_stiffness * state.mass.diagonal())
         return TaskSpaceDesign(lam, damping, projector_t, d_posture)

@@ -100,42 +100,26 @@ def reference_to_base(
 
 
 @njit(cache=True, nogil=True)
-def task_space_gram(
-    gram: np.ndarray, jm_inv: np.ndarray, jacobian: np.ndarray, mass_inv: np.ndarray, sqrt_k: np.ndarray
-) -> None:
-    """``jm_inv`` (6, 7) ← J·M⁻¹ and ``gram`` (6, 6) ← K^½·J·M⁻¹·Jᵀ·K^½, the matrix the design diagonalises."""
-    rows, joints = jacobian.shape
-    for i in range(rows):
-        for j in range(joints):
-            total = 0.0
-            for k in range(joints):
-                total += jacobian[i, k] * mass_inv[k, j]
-            jm_inv[i, j] = total
-    for i in range(rows):
-        for j in range(rows):
-            total = 0.0
-            for k in range(joints):
-                total += jm_inv[i, k] * jacobian[j, k]
-            gram[i, j] = sqrt_k[i] * total * sqrt_k[j]
-
-
-@njit(cache=True, nogil=True)
-def design_from_modes(
+def task_space_design(
     inertia: np.ndarray,
     damping: np.ndarray,
     projector_t: np.ndarray,
-    omega2: np.ndarray,
-    modes: np.ndarray,
     jacobian: np.ndarray,
-    jm_inv: np.ndarray,
+    mass_inv: np.ndarray,
     sqrt_k: np.ndarray,
     min_omega2: float,
     two_zeta: float,
 ) -> None:
-    """Λ = K^½·V·diag(ω⁻²)·Vᵀ·K^½, D = 2ζ·K^½·V·diag(ω⁻¹)·Vᵀ·K^½ and Nᵀ = I − Jᵀ·Λ·J·M⁻¹ from the eigen-pairs
-    (``omega2`` (6,), ``modes`` (6, 6) as columns) of :func:`task_space_gram`; modes slower than ``min_omega2``
-    count as that fast."""
+    """Λ = K^½·V·diag(ω⁻²)·Vᵀ·K^½, D = 2ζ·K^½·V·diag(ω⁻¹)·Vᵀ·K^½ and Nᵀ = I − Jᵀ·Λ·J·M⁻¹, where V·diag(ω²)·Vᵀ
+    is the eigen-decomposition of S = K^½·J·M⁻¹·Jᵀ·K^½; modes slower than ``min_omega2`` count as that fast.
+
+    The eigh is LAPACK's (numba's ``np.linalg.eigh``, through SciPy), as NumPy's would be, without the
+    10 µs NumPy spends around it.
+    """
     rows, joints = jacobian.shape
+    gram, jm_inv = np.empty((rows, rows)), np.empty((rows, joints))
+    _task_space_gram(gram, jm_inv, jacobian, mass_inv, sqrt_k)
+    omega2, modes = np.linalg.eigh(gram)
     inverse_omega2 = np.empty(rows)
     inverse_omega = np.empty(rows)
     for m in range(rows):
@@ -166,3 +150,23 @@ def design_from_modes(
             for k in range(rows):
                 total += jacobian[k, i] * lam_jm[k, j]
             projector_t[i, j] = (1.0 if i == j else 0.0) - total
+
+
+@njit(cache=True, nogil=True)
+def _task_space_gram(
+    gram: np.ndarray, jm_inv: np.ndarray, jacobian: np.ndarray, mass_inv: np.ndarray, sqrt_k: np.ndarray
+) -> None:
+    """``jm_inv`` (6, 7) ← J·M⁻¹ and ``gram`` (6, 6) ← K^½·J·M⁻¹·Jᵀ·K^½, the matrix the design diagonalises."""
+    rows, joints = jacobian.shape
+    for i in range(rows):
+        for j in range(joints):
+            total = 0.0
+            for k in range(joints):
+                total += jacobian[i, k] * mass_inv[k, j]
+            jm_inv[i, j] = total
+    for i in range(rows):
+        for j in range(rows):
+            total = 0.0
+            for k in range(joints):
+                total += jm_inv[i, k] * jacobian[j, k]
+            gram[i, j] = sqrt_k[i] * total * sqrt_k[j]
