@@ -30,8 +30,10 @@ def bench_sim(
     Times are CPU times of this process (one thread), so other processes' load does not count.
     """
     from ktdsl.bench.sim_bench import bench_sim as run_bench
+    from ktdsl.bench.sim_bench import warm_up
 
     try:
+        loading = warm_up(scene)
         results = [run_bench(scene, seconds, particles=p) for p in (False, True)]
     except KtError as error:
         raise fail(error) from None
@@ -46,7 +48,7 @@ def bench_sim(
             }
             for r in results
         ]
-        stdout.print_json(json.dumps(rows))
+        stdout.print_json(json.dumps({"kernels_load_cpu_s": round(loading, 3), "cases": rows}))
         return
     stdout.print(
         f"{'case':<20}{'sim s':>7}{'µs/step':>9}{'× real time':>13}"
@@ -59,3 +61,4 @@ def bench_sim(
             f"{r.physics_step_us:17.1f}{r.physics_real_time_factor:21.1f}{r.ratio:15.3f}"
         )
     stdout.print("CPU time of this process; physics: the same world replaying the stack's commands, mj_step alone.")
+    stdout.print(f"Loading the compiled kernels took {loading:.2f} s CPU before timing (once per process).")

@@ -13,6 +13,7 @@ import numpy as np
 from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Atom, Primitive
 from ktdsl.grammar.params import Params
+from ktdsl.robot.control.cartesian_impedance import DESIGN_PERIOD
 from ktdsl.robot.manager.robot_manager import SimRobotManager
 from ktdsl.robot.manager.session import TICK
 from ktdsl.robot.sim.world import build_world
@@ -67,8 +68,23 @@ class SimBenchResult:
         return self.physics_cpu_seconds / self.cpu_seconds
 
 
+def warm_up(scene: str | Path, seed: int = 0) -> float:
+    """CPU s to load the compiled kernels (numba's cache, or a compile on a fresh install) with a few steps
+    of a scene without particles: once per process, and not what a run's steps cost, so timed apart."""
+    start = time.process_time()
+    robot = SimRobotManager(build_world(scene, seed=seed, particles=False), Params())
+    robot.set_mode(ControlMode.EXECUTE)
+    goal = tuple(float(v) for v in robot.tcp_pose() + np.r_[0.0, SWING / 2, 0.0, 0.0, 0.0, 0.0, 0.0])
+    robot.dispatch("warm_up", Primitive(head=Atom(name="warm_up"), motion="linear", goal=goal))
+    for _ in range(round(2 * DESIGN_PERIOD / robot.dt) + 1):
+        robot.step()
+    return time.process_time() - start
+
+
 def bench_sim(scene: str | Path, seconds: float = 5.0, particles: bool = True, seed: int = 0) -> SimBenchResult:
     """Time ``seconds`` of simulation of the whole robot stack moving the TCP back and forth (one thread).
+
+    Call :func:`warm_up` first: otherwise the first case also pays the one-off loading of the compiled kernels.
 
     Then a fresh copy of the world replays the actuator commands the stack applied at each step with
     ``mj_step`` alone: the physics the stack paid for, without the Python around it. MuJoCo is

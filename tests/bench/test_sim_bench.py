@@ -43,6 +43,8 @@ def test_kt_bench_sim_prints_both_cases_as_json():
     done = subprocess.run([sys.executable, "-m", "cli", "bench", "sim", "--seconds", "0.05", "--format", "json"],
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=300, check=False)
     assert done.returncode == 0, done.stderr
-    rows = json.loads(done.stdout)
+    report = json.loads(done.stdout)
+    assert report["kernels_load_cpu_s"] > 0
+    rows = report["cases"]
     assert [row["particles"] for row in rows] == [False, True]
     assert all(row["steps"] == 25 and row["ratio"] > 0 for row in rows)

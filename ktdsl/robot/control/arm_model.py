@@ -125,15 +125,14 @@ class ArmModel:
     def state(self, q: np.ndarray, dq: np.ndarray, masses: bool = True) -> ArmState:
         """Pose, Jacobian, J̇·dq, nle, and M and M⁻¹ if ``masses``, at (q, dq), shapes (7,), in one pass."""
         model, data, frame = self.model, self.data, self.tcp_frame
+        # The recursive Newton-Euler pass alone gives nle; at most physics steps (see DESIGN_PERIOD) the
+        # masses are not needed.
+        nle = pin.nonLinearEffects(model, data, q, dq)
         if masses:
-            pin.computeAllTerms(model, data, q, dq)
-            mass, mass_inv = _symmetric(data.M), _symmetric(pin.computeMinverse(model, data, q))
-            nle = data.nle.copy()
+            mass = _symmetric(pin.crba(model, data, q))
+            mass_inv = _symmetric(pin.computeMinverse(model, data, q))
         else:
-            # Without the masses (most physics steps, see DESIGN_PERIOD) the recursive Newton-Euler pass
-            # alone gives nle, at a third of computeAllTerms' cost.
             mass = mass_inv = None
-            nle = pin.nonLinearEffects(model, data, q, dq).copy()
         # A zero-acceleration pass leaves exactly J̇·dq in the frame's classical acceleration, and the
         # placements the Jacobian is made from.
         pin.forwardKinematics(model, data, q, dq, self._zero)

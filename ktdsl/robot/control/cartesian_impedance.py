@@ -129,6 +129,7 @@ class CartesianImpedance:
         self.design: TaskSpaceDesign | None = None
         """The last design; :meth:`torque` makes it."""
         self._designed_at = -float("inf")
+        self._design_expires = -float("inf")
 
     def torque(
         self, q: np.ndarray, dq: np.ndarray, reference: CartesianReference, t: float | None = None
@@ -138,11 +139,12 @@ class CartesianImpedance:
         ``t``: the time, s; with it the design (Λ, D, Nᵀ, D₀) is made again only every ``design_period`` s
         (and whenever ``t`` leaves the period, e.g. a new run); without it, at every call: the exact law.
         """
-        fresh = t is None or not self._designed_at <= t < self._designed_at + self.design_period - _SLACK
+        fresh = t is None or not self._designed_at <= t < self._design_expires
         state = self.model.state(q, dq, masses=fresh)
         if fresh:
             self.design = self.design_at(state)
             self._designed_at = -float("inf") if t is None else t
+            self._design_expires = self._designed_at + self.design_period - _SLACK
         return self.torque_at(state, q, dq, reference)
 
     def design_at(self, state: ArmState) -> TaskSpaceDesign:
