@@ -8,8 +8,8 @@ hand follows minimum-jerk paths; the supervisor sees what it does only through p
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from types import MappingProxyType
 
 import mujoco
 import numpy as np
@@ -58,29 +58,21 @@ def with_coworker_hand(spec: mujoco.MjSpec) -> None:
     add_coworker_hand(spec, (*objects, *weld_riders(spec, objects)))
 
 
-@dataclass(frozen=True)
-class CoworkerTiming:
-    """Default durations of the hand's actions (s), before the seeded ±10 % variability."""
-
-    take: float = 3.0
-    pour: float = 9.0
-    place: float = 3.5
-    uncap: float = 4.5
-    move: float = 2.0
+DEFAULT_DURATIONS: Mapping[str, float] = MappingProxyType(
+    {"take": 3.0, "move": 2.0, "pour": 9.0, "place": 3.5, "uncap": 4.5}
+)
+"""Sim s of each hand action (``HAND_ACTIONS``) whose step gives none, before the seeded ±10 % variability."""
 
 
-@dataclass(frozen=True)
-class PourGeometry:
-    """How the person pours: the mouth pivots over the target, as the SPEC's verified pour does."""
-
-    tilt_deg: float = 130.0
-    """At least 115° empties a bottle; 130° is safe."""
-    mouth_above_rim: float = 0.07
-    """m: 5–10 cm keeps the stream inside the cup."""
-    mouth_back: float = 0.03
-    """m the mouth stays on the pourer's side of the cup's axis: particles leave it sliding forward."""
-    hold: float = 2.5
-    """s at full tilt."""
+# How the person pours: the mouth pivots over the target, as the SPEC's verified pour does.
+POUR_TILT_DEG = 130.0
+"""At least 115° empties a bottle; 130° is safe."""
+POUR_MOUTH_ABOVE_RIM = 0.07
+"""m: 5–10 cm keeps the stream inside the cup."""
+POUR_MOUTH_BACK = 0.03
+"""m the mouth stays on the pourer's side of the cup's axis: particles leave it sliding forward."""
+POUR_HOLD = 2.5
+"""s at full tilt."""
 
 
 class _Leg:
@@ -114,8 +106,7 @@ class SimulatedCoworker:
         *,
         seed: int,
         pose_of: PoseLookup | None = None,
-        timing: CoworkerTiming | None = None,
-        pour: PourGeometry | None = None,
+        durations: Mapping[str, float] = DEFAULT_DURATIONS,
         cap_drop: Sequence[float] = (0.95, 0.5, 0.765),
     ):
         script = script if script is not None else DemoScript("<none>", ())
@@ -132,8 +123,7 @@ class SimulatedCoworker:
         script.check_kinds((Hand, Say, Pause), "co-worker")
         script.check_objects(set(self.welds) | {WORLD})
         self.pose_of = pose_of if pose_of is not None else body_pose_lookup(model, data)
-        self.timing = timing if timing is not None else CoworkerTiming()
-        self.pour_geometry = pour if pour is not None else PourGeometry()
+        self.durations = durations
         self.cap_drop = np.asarray(cap_drop, dtype=float)
         self.rng = np.random.default_rng(seed)
         self.rest = data.mocap_pos[self.mocap].copy(), data.mocap_quat[self.mocap].copy()
@@ -235,7 +225,7 @@ class SimulatedCoworker:
 
     def _plan(self, a: Hand) -> list[_Leg]:
         """Resolve a hand action into legs, from the poses perceived now."""
-        total = (a.duration if a.duration is not None else getattr(self.timing, a.action)) * self._scale()
+        total = (a.duration if a.duration is not None else self.durations[a.action]) * self._scale()
         if a.action == "move":
             base = np.zeros(3) if a.target == WORLD else self.pose_of(a.target)[0]
             return self._moves([(base + np.asarray(a.offset), self._hand_pose()[1], total)])
@@ -285,7 +275,6 @@ class SimulatedCoworker:
     def _pour(self, obj: str, target: str, total: float) -> list[_Leg]:
         if self.holding != obj:
             raise RobotError(f"the co-worker cannot pour {obj!r}: it holds {self.holding or 'nothing'}")
-        g = self.pour_geometry
         hand_p, hand_q = self._hand_pose()
         mouth = self._mouth(obj)
         # The hand holds the mouth at a fixed offset: the mouth is the point these legs steer.
@@ -293,10 +282,10 @@ class SimulatedCoworker:
         rim = self._rim(target)
         toward_person = _horizontal_unit(self.rest[0] - rim)
         pre = rim + np.array([0.0, 0.0, 0.16]) + 0.10 * toward_person
-        over = rim + np.array([0.0, 0.0, g.mouth_above_rim]) + g.mouth_back * toward_person
+        over = rim + np.array([0.0, 0.0, POUR_MOUTH_ABOVE_RIM]) + POUR_MOUTH_BACK * toward_person
         axis = np.cross([0.0, 0.0, 1.0], -toward_person)
-        tilted = quat_mul(quat_exp(np.radians(g.tilt_deg) * axis), hand_q)
-        hold = min(g.hold, 0.4 * total)
+        tilted = quat_mul(quat_exp(np.radians(POUR_TILT_DEG) * axis), hand_q)
+        hold = min(POUR_HOLD, 0.4 * total)
         approach, tilt = 0.3 * (total - hold), 0.4 * (total - hold)
         back = total - hold - approach - tilt
         return [

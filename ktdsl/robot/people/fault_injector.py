@@ -14,16 +14,7 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import KtSemanticError, SourceLocation
-from ktdsl.robot.people.fault_script import (
-    FaultLine,
-    Mishear,
-    MoveObject,
-    Noise,
-    Occlude,
-    Push,
-    Shove,
-    Slip,
-)
+from ktdsl.robot.people.fault_script import FaultLine, Mishear, MoveObject, Noise, Occlude, Push, Shove, Slip
 from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.perception import Perception
 from ktdsl.robot.sim.world import World

@@ -8,8 +8,8 @@ import pytest
 
 from ktdsl.errors import KtSemanticError, RobotError
 from ktdsl.robot.judging.judges import fraction_inside, tilt
-from ktdsl.robot.people.coworker import HAND_BODY, SimulatedCoworker, with_coworker_hand
-from ktdsl.robot.people.demo_script import load_script, parse_script
+from ktdsl.robot.people.coworker import DEFAULT_DURATIONS, HAND_BODY, SimulatedCoworker, with_coworker_hand
+from ktdsl.robot.people.demo_script import HAND_ACTIONS, load_script, parse_script
 from ktdsl.robot.sim.world import build_world
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -91,6 +91,10 @@ def test_pour_with_the_cap_on_spills_nothing():
     world = build_world(SCENE, seed=2, arm=False, welds={"cap_on": True}, edit=with_coworker_hand)
     run(world, "hand take water\nhand pour water over cup\nhand place water\n")
     assert particles_in_cup(world, "water")[0] == 0
+
+
+def test_every_hand_action_has_a_default_duration():
+    assert sorted(DEFAULT_DURATIONS) == sorted(HAND_ACTIONS)
 
 
 def test_bad_steps_are_rejected_with_names():
