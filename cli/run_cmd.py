@@ -198,7 +198,7 @@ def run_on_arm(file: Path, connect: str, poses: str | None, seed: int, speed: fl
                output: RunFormat) -> None:
     """``kt run --connect``: the taught task on a Franka; speech lines apply as they arrive on stdin."""
     from ktdsl.robot.franka.arm import ConnectionLost
-    from ktdsl.robot.manager.connected import run_connected
+    from ktdsl.robot.manager.connected import Connection, run_connected
 
     address, schedule = arm_and_speech(connect)
 
@@ -209,8 +209,8 @@ def run_on_arm(file: Path, connect: str, poses: str | None, seed: int, speed: fl
     if output is RunFormat.text:
         stdout.print(f"connecting to {address} to run {file}")
     try:
-        report = run_connected(file, address, poses=poses, seed=seed, speech=schedule, speed=speed,
-                               max_time=max_time, on_announce=said)
+        report = run_connected(file, Connection(address, poses, seed, schedule), speed=speed, max_time=max_time,
+                               on_announce=said)
     except ConnectionLost as lost:
         stderr.print(f"error: {lost}; the run stopped and nothing was written")
         raise typer.Exit(3) from None

@@ -167,7 +167,7 @@ def teach_on_arm(file: Path, connect: str, poses: str | None, seed: int, duratio
     """``kt teach --connect``: record the guided arm until `stop`, Ctrl-C or --duration, then teach from it."""
     from cli.run_cmd import arm_and_speech
     from ktdsl.robot.franka.arm import ConnectionLost
-    from ktdsl.robot.manager.connected import teach_connected
+    from ktdsl.robot.manager.connected import Connection, teach_connected
     from ktdsl.robot.manager.teaching import DemonstrationRejected
 
     address, schedule = arm_and_speech(connect)
@@ -179,7 +179,7 @@ def teach_on_arm(file: Path, connect: str, poses: str | None, seed: int, duratio
     stdout.print(f"connecting to {address}: guide the arm; type close / open for the gripper, stop to finish")
     try:
         report, recording = teach_connected(
-            file, address, poses=poses, seed=seed, speech=schedule, duration=duration, record=record, out=out,
+            file, Connection(address, poses, seed, schedule), duration=duration, record=record, out=out,
             library=library, reuse=not fresh, force=force, on_progress=progress, on_note=note,
             on_announce=lambda time, text: stdout.print(f"{time:7.2f} s  robot: {text}"))
     except ConnectionLost as lost:

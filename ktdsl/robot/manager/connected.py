@@ -12,7 +12,7 @@ import tempfile
 import time
 from collections.abc import Callable, Mapping
 from contextlib import ExitStack
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -137,23 +137,32 @@ class ConnectedRunReport:
         }
 
 
+@dataclass(frozen=True)
+class Connection:
+    """The Franka to drive, where the task's objects are, and what the person says to it."""
+
+    address: FrankaAddress
+    poses: str | None = None
+    """``--poses``: the pose source; ``None``: the objects are where the scene's placement under ``seed`` puts them."""
+    seed: int = 0
+    speech: SpeechSchedule = field(default_factory=SpeechSchedule)
+    """What the person says; ``@t`` lines are robot s since the start."""
+
+
 def run_connected(
     path: str | Path,
-    address: FrankaAddress,
+    connection: Connection,
     *,
-    poses: str | None = None,
-    seed: int = 0,
-    speech: SpeechSchedule | None = None,
     speed: float = 1.5,
     max_time: float = 600.0,
     on_announce: Callable[[float, str], None] | None = None,
     params: Mapping[str, float] | None = None,
 ) -> ConnectedRunReport:
-    """Execute the taught task at ``path`` on the Franka at ``address``; nothing is written back.
+    """Execute the taught task at ``path`` on the connected Franka; nothing is written back.
 
-    Speech comes from ``speech`` (``@t`` lines are robot s since the start). The run ends when the task is
-    accomplished, after ``max_time`` s, or with an error: a subtask never taught raises :class:`NotTaught`,
-    a lost arm :class:`~ktdsl.robot.franka.arm.ConnectionLost`. The arm is brought to rest either way.
+    The run ends when the task is accomplished, after ``max_time`` s, or with an error: a subtask never
+    taught raises :class:`NotTaught`, a lost arm :class:`~ktdsl.robot.franka.arm.ConnectionLost`. The arm
+    is brought to rest either way.
     """
     path = Path(path)
     program = load_valid_program(path).with_params(params or {})
@@ -163,8 +172,8 @@ def run_connected(
     ltm = LTM.from_statements(
         program.statements(), program.params, program.task, learned=learned_statements_of(program, learned_into)
     )
-    setting = arm_setting(program, seed, poses)
-    schedule = speech if speech is not None else SpeechSchedule()
+    setting = arm_setting(program, connection.seed, connection.poses)
+    address = connection.address
     arm = FrankaArm(address, pose_to_se3(setting.base))
     stops: list[StopTiming] = []
     try:
@@ -178,7 +187,7 @@ def run_connected(
         stopping: tuple[float, float, float] | None = None
         halted_at: np.ndarray | None = None
         for wall in _paced(CONTROL_PERIOD):
-            for said in schedule.due(port.now()):
+            for said in connection.speech.due(port.now()):
                 port.hear(said)
                 if said.words == ("stop",):
                     stopping = (port.now(), wall, port.tcp_speed())
@@ -221,11 +230,8 @@ def run_connected(
 
 def record_guided(
     program: Program,
-    address: FrankaAddress,
+    connection: Connection,
     *,
-    poses: str | None = None,
-    seed: int = 0,
-    speech: SpeechSchedule | None = None,
     duration: float | None = None,
     rate: float = RECORD_RATE,
     on_announce: Callable[[float, str], None] | None = None,
@@ -236,9 +242,8 @@ def record_guided(
     recorded as said; so is any other line (a cue, a world-rule phrase). The recording starts with
     ``teach`` and ends with ``done``, as a simulated teacher's does.
     """
-    setting = arm_setting(program, seed, poses)
-    schedule = speech if speech is not None else SpeechSchedule()
-    arm = FrankaArm(address, pose_to_se3(setting.base))
+    setting = arm_setting(program, connection.seed, connection.poses)
+    arm = FrankaArm(connection.address, pose_to_se3(setting.base))
     times: list[float] = []
     tcps: list[np.ndarray] = []
     rows: list[np.ndarray] = []
@@ -255,7 +260,7 @@ def record_guided(
         try:
             for _ in _paced(CONTROL_PERIOD):
                 stop = False
-                for line in schedule.due(port.now()):
+                for line in connection.speech.due(port.now()):
                     if line.words == ("stop",):
                         stop = True
                         continue
@@ -285,11 +290,8 @@ def record_guided(
 
 def teach_connected(
     path: str | Path,
-    address: FrankaAddress,
+    connection: Connection,
     *,
-    poses: str | None = None,
-    seed: int = 0,
-    speech: SpeechSchedule | None = None,
     duration: float | None = None,
     rate: float = RECORD_RATE,
     record: str | Path | None = None,
@@ -311,8 +313,7 @@ def teach_connected(
         raise KtError(f"{path}: has no `task` to teach")
     if record is not None and Path(record).suffix not in (".csv", ".npz"):
         raise KtError(f"the recording '{record}' must end in .csv or .npz")
-    recording = record_guided(program, address, poses=poses, seed=seed, speech=speech, duration=duration,
-                              rate=rate, on_announce=on_announce)
+    recording = record_guided(program, connection, duration=duration, rate=rate, on_announce=on_announce)
     with ExitStack() as stack:
         if record is None:
             record = Path(stack.enter_context(tempfile.TemporaryDirectory(prefix="kt-guided-"))) / "guided.npz"

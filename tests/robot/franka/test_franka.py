@@ -24,7 +24,7 @@ from ktdsl.errors import RobotError
 from ktdsl.grammar.parser import parse_text
 from ktdsl.robot.franka.address import AddressError, parse_address
 from ktdsl.robot.franka.poses import load_pose_file
-from ktdsl.robot.manager.connected import run_connected
+from ktdsl.robot.manager.connected import Connection, run_connected
 from ktdsl.robot.manager.teaching import write_back
 from ktdsl.robot.people.speech_input import SpeechSchedule, parse_lines
 from tests.scratch import copy_bundled
@@ -162,8 +162,8 @@ def test_a_taught_pour_reaches_every_goal_on_the_arm(franky_sim: SimServer, taug
     Twice the default speeds (DMPs at τ = 3, far-object motions at 0.5 m/s) keep the test short.
     """
     before = taught_pour.read_text()
-    report = run_connected(taught_pour, parse_address(franky_sim.url), speed=3.0, params={"exec_speed": 0.5},
-                           max_time=60.0)
+    report = run_connected(taught_pour, Connection(parse_address(franky_sim.url)), speed=3.0,
+                           params={"exec_speed": 0.5}, max_time=60.0)
     assert report.accomplished and report.order == ("take(water)", "pour(water)")
     names = [name for _, name, _, _ in report.reached]
     assert names == ["foa1(water)", "noa2(water)", "foa4(cup)", "noa5(cup)", "foa6(world)", "noa8(water)"]
@@ -184,7 +184,8 @@ def test_stop_halts_the_moving_arm_within_a_tenth_and_holds(franky_sim: SimServe
     braked set-point afterwards by a few millimetres (5.5 mm measured) and holds there.
     """
     lines, problems = parse_lines(["@1.5 stop"])
-    report = run_connected(taught_pour, parse_address(franky_sim.url), speech=SpeechSchedule(lines), max_time=4.0)
+    report = run_connected(taught_pour, Connection(parse_address(franky_sim.url), speech=SpeechSchedule(lines)),
+                           max_time=4.0)
     assert not problems and not report.accomplished
     (stop,) = report.stops
     print(f"stop: heard at {stop.speed:.3f} m/s, still after {stop.robot_s * 1000:.0f} ms robot time "
