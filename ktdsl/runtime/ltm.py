@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterable
-from dataclasses import dataclass
 from enum import Enum
 from typing import NamedTuple
 
@@ -68,17 +67,19 @@ class ExpandedChild(NamedTuple):
     """Its importance weight (1 when the schema gives none)."""
 
 
-@dataclass(frozen=True)
-class Expansion:
+class Expansion(NamedTuple):
     """A behaviour instantiated from the LTM: what ``alive`` needs to allocate its WM node."""
 
     kind: NodeKind
+    """How its WM node behaves: decomposed, taught, done by the person, or executed."""
     instance: Term
+    """The behaviour with the bindings of the declaration it resolved to applied."""
     children: tuple[ExpandedChild, ...]
     """The children of an abstract node, in schema order; empty otherwise."""
     post: Condition
     """The post-condition; ``<functor>.done`` for a segment."""
     primitive: Primitive | None = None
+    """A segment's learned motion primitive; None for every other kind."""
 
 
 def segment_done_var(segment: Term) -> StateVar:
