@@ -26,14 +26,17 @@ class SoakRun:
     """One run of the soak."""
 
     seed: int
+    """The run's seed (placement, noise and the run)."""
     wall_s: float
     """Wall-clock s of the run (teaching excluded); on a shared machine it follows the others' load."""
     cpu_s: float
     """CPU s this process spent on the run: the slowdown figure, as other processes hardly change it."""
     sim_s: float
+    """Sim s the run took (``RunReport.sim_time_s``)."""
     rss_mib: float
     """Resident memory of the process after the run and a garbage collection, MiB."""
     success: bool
+    """The run's verdict (``RunReport.success``)."""
 
 
 @dataclass(frozen=True)
@@ -41,9 +44,12 @@ class SoakReport:
     """What the soak measured: per run, and the two windows compared."""
 
     task: str
+    """The bundled task, ``tasks/<task>.kt``."""
     max_time: float
+    """Sim s after which each run was cut."""
     runs: tuple[SoakRun, ...]
     teach_wall_s: float
+    """Wall-clock s of the one teaching before the runs."""
 
     @property
     def window(self) -> int:

@@ -40,11 +40,16 @@ DEFAULT_SPEED = 1.5
 
 @dataclass(frozen=True)
 class SubtaskReport:
+    """One subtask of the run (a child of an abstract behaviour in the WM), with its times in sim s."""
+
     name: str
     parent: str
     start: float | None
+    """When it first ran; None if it never did."""
     end: float | None
+    """When it was accomplished (or deallocated with the task); None if it never was."""
     success: bool
+    """It ended, and no failed verdict is about its attention target."""
 
 
 @dataclass(frozen=True)
