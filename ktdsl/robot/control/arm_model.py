@@ -35,8 +35,6 @@ class ArmState(NamedTuple):
 
     pose: pin.SE3
     """TCP pose in the base frame."""
-    twist: np.ndarray
-    """TCP twist [v, ω], shape (6,), base-aligned axes at the TCP (LOCAL_WORLD_ALIGNED)."""
     jacobian: np.ndarray
     """TCP Jacobian, shape (6, 7), LOCAL_WORLD_ALIGNED."""
     dj_dq: np.ndarray
@@ -125,18 +123,24 @@ class ArmModel:
         return _symmetric(pin.crba(self.model, self.data, q))
 
     def state(self, q: np.ndarray, dq: np.ndarray, masses: bool = True) -> ArmState:
-        """Pose, twist, Jacobian, J̇·dq, nle, and M and M⁻¹ if ``masses``, at (q, dq), shapes (7,), in one pass."""
+        """Pose, Jacobian, J̇·dq, nle, and M and M⁻¹ if ``masses``, at (q, dq), shapes (7,), in one pass."""
         model, data, frame = self.model, self.data, self.tcp_frame
-        pin.computeAllTerms(model, data, q, dq)
-        jac = pin.getFrameJacobian(model, data, frame, LWA)
-        mass = _symmetric(data.M) if masses else None
-        nle = data.nle.copy()
-        mass_inv = _symmetric(pin.computeMinverse(model, data, q)) if masses else None
-        # A zero-acceleration pass leaves exactly J̇·dq in the frame's classical acceleration.
+        # The recursive Newton-Euler pass alone gives nle; at most physics steps (see DESIGN_PERIOD) the
+        # masses are not needed.
+        nle = pin.nonLinearEffects(model, data, q, dq)
+        if masses:
+            mass = _symmetric(pin.crba(model, data, q))
+            mass_inv = _symmetric(pin.computeMinverse(model, data, q))
+        else:
+            mass = mass_inv = None
+        # A zero-acceleration pass leaves exactly J̇·dq in the frame's classical acceleration, and the
+        # placements the Jacobian is made from.
         pin.forwardKinematics(model, data, q, dq, self._zero)
+        pin.computeJointJacobians(model, data)
         pose = pin.updateFramePlacement(model, data, frame)
+        jac = pin.getFrameJacobian(model, data, frame, LWA)
         dj_dq = pin.getFrameClassicalAcceleration(model, data, frame, LWA).vector
-        return ArmState(pin.SE3(pose), jac @ dq, jac, dj_dq, mass, mass_inv, nle)
+        return ArmState(pose, jac, dj_dq, mass, mass_inv, nle)
 
 
 _STRICT_LOWER = ~np.triu(np.ones((7, 7), dtype=bool))

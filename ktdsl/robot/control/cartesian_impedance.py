@@ -9,6 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
+from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base, task_space_design
 
 DESIGN_PERIOD = 0.01
 """s between two designs of Λ, D and Nᵀ: the supervisor's tick, 5 physics steps of 2 ms. In that time
@@ -18,19 +19,39 @@ _SLACK = 1e-9
 
 
 class CartesianReference(NamedTuple):
-    """A TCP set-point in the arm's base frame."""
+    """A TCP set-point in the arm's base frame, as arrays: the compiled law reads them at every step."""
 
-    pose: pin.SE3
-    """Desired TCP pose."""
+    rotation: np.ndarray
+    """Desired TCP orientation, shape (3, 3)."""
+    translation: np.ndarray
+    """Desired TCP position, m, shape (3,)."""
     twist: np.ndarray
     """Desired TCP twist [v, ω], shape (6,), base-aligned axes (as the Jacobian's rows)."""
     accel: np.ndarray
     """Desired TCP acceleration [a, α], shape (6,), base-aligned axes; the feed-forward term."""
 
     @classmethod
+    def at(cls, pose: pin.SE3, twist: np.ndarray, accel: np.ndarray) -> CartesianReference:
+        """The set-point ``pose`` moving at ``twist`` (6,) with ``accel`` (6,)."""
+        return cls(pose.rotation.copy(), pose.translation.copy(), np.asarray(twist, float), np.asarray(accel, float))
+
+    @classmethod
     def hold(cls, pose: pin.SE3) -> CartesianReference:
         """Stay at ``pose``: zero velocity and acceleration."""
-        return cls(pin.SE3(pose), np.zeros(6), np.zeros(6))
+        return cls.at(pose, np.zeros(6), np.zeros(6))
+
+    @classmethod
+    def from_world(cls, pose: np.ndarray, twist: np.ndarray, accel: np.ndarray, base: np.ndarray) -> CartesianReference:
+        """A world-frame reference, pose (7,) ``[x, y, z, qw, qx, qy, qz]``, twist and accel (6,), in the base
+        frame whose world pose is the homogeneous ``base`` (4, 4)."""
+        rotation, rest = np.empty((3, 3)), np.empty(15)
+        reference_to_base(rotation, rest, pose, twist, accel, base)
+        return cls(rotation, rest[:3], rest[3:9], rest[9:])
+
+    @property
+    def pose(self) -> pin.SE3:
+        """The desired TCP pose."""
+        return pin.SE3(self.rotation, self.translation)
 
 
 @dataclass(frozen=True)
@@ -100,18 +121,15 @@ class CartesianImpedance:
         self.stiffness = np.array([g.translational] * 3 + [g.rotational] * 3)
         self.posture = model.profile.home_q.copy() if posture is None else np.array(posture, dtype=float)
         self._sqrt_k = np.sqrt(self.stiffness)
-        self._sqrt_k_column = self._sqrt_k[:, None]
-        self._eye7 = np.eye(model.model.nv)
         self._min_omega2 = g.min_mode_frequency**2
         self._two_zeta = 2.0 * g.damping_ratio
         self._two_zeta_posture = 2.0 * g.nullspace_damping_ratio
         self._torque_high = model.profile.torque_limits
-        self._torque_low = -self._torque_high
-        self._error = np.empty(6)
         self.design_period = design_period
         self.design: TaskSpaceDesign | None = None
         """The last design; :meth:`torque` makes it."""
         self._designed_at = -float("inf")
+        self._design_expires = -float("inf")
 
     def torque(
         self, q: np.ndarray, dq: np.ndarray, reference: CartesianReference, t: float | None = None
@@ -121,46 +139,51 @@ class CartesianImpedance:
         ``t``: the time, s; with it the design (Λ, D, Nᵀ, D₀) is made again only every ``design_period`` s
         (and whenever ``t`` leaves the period, e.g. a new run); without it, at every call: the exact law.
         """
-        fresh = t is None or not self._designed_at <= t < self._designed_at + self.design_period - _SLACK
+        fresh = t is None or not self._designed_at <= t < self._design_expires
         state = self.model.state(q, dq, masses=fresh)
         if fresh:
             self.design = self.design_at(state)
             self._designed_at = -float("inf") if t is None else t
+            self._design_expires = self._designed_at + self.design_period - _SLACK
         return self.torque_at(state, q, dq, reference)
 
     def design_at(self, state: ArmState) -> TaskSpaceDesign:
         """Λ(q), D(q), Nᵀ(q) and D₀(q) from an :class:`ArmState` computed with its mass matrices."""
         assert state.mass is not None and state.mass_inv is not None
         jac = state.jacobian
-        jac_t = jac.T
-        jm_inv = jac @ state.mass_inv
-        sqrt_k_column = self._sqrt_k_column
-        omega2, modes = np.linalg.eigh(sqrt_k_column * (jm_inv @ jac_t) * self._sqrt_k)
-        omega2 = np.maximum(omega2, self._min_omega2, out=omega2)
-        k_modes = sqrt_k_column * modes
-        k_modes_t = k_modes.T
-        lam = (k_modes / omega2) @ k_modes_t
-        damping = (k_modes * (self._two_zeta / np.sqrt(omega2, out=omega2))) @ k_modes_t
+        rows, joints = jac.shape
+        lam, damping, projector_t = np.empty((rows, rows)), np.empty((rows, rows)), np.empty((joints, joints))
+        task_space_design(
+            lam, damping, projector_t, jac, state.mass_inv, self._sqrt_k, self._min_omega2, self._two_zeta
+        )
         d_posture = self._two_zeta_posture * np.sqrt(self.gains.nullspace_stiffness * state.mass.diagonal())
-        projector_t = self._eye7 - jac_t @ (lam @ jm_inv)
         return TaskSpaceDesign(lam, damping, projector_t, d_posture)
 
     def torque_at(self, state: ArmState, q: np.ndarray, dq: np.ndarray, reference: CartesianReference) -> np.ndarray:
         """As :meth:`torque`, from an :class:`ArmState` already computed at (q, dq), with the last :attr:`design`."""
-        # This runs at every physics step, where each NumPy call costs more than its arithmetic: the
-        # constants are made once in __init__, and the error is inlined.
         design = self.design
         assert design is not None, "torque_at needs a design: call torque first"
-        # The pose error [p_d − p, log3(R_d·Rᵀ)], base-aligned axes.
-        pose, target = state.pose, reference.pose
-        error = self._error
-        error[:3] = target.translation - pose.translation
-        error[3:] = pin.log3(target.rotation @ pose.rotation.T)
-        wrench = design.inertia @ (reference.accel - state.dj_dq)
-        wrench += self.stiffness * error
-        wrench += design.damping @ (reference.twist - state.twist)
-        tau_posture = self.gains.nullspace_stiffness * (self.posture - q) - design.posture_damping * dq
-        tau = state.jacobian.T @ wrench
-        tau += state.nle
-        tau += design.projector_t @ tau_posture
-        return np.minimum(np.maximum(tau, self._torque_low, out=tau), self._torque_high, out=tau)
+        # The whole law is compiled (impedance_kernel.py), since this runs at every physics step.
+        tau = np.empty(len(q))
+        impedance_torque(
+            tau,
+            state.pose.homogeneous,
+            reference.rotation,
+            reference.translation,
+            state.jacobian,
+            q,
+            dq,
+            state.dj_dq,
+            state.nle,
+            reference.twist,
+            reference.accel,
+            design.inertia,
+            design.damping,
+            design.projector_t,
+            design.posture_damping,
+            self.stiffness,
+            self.gains.nullspace_stiffness,
+            self.posture,
+            self._torque_high,
+        )
+        return tau
