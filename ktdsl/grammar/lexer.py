@@ -57,21 +57,23 @@ class KtLexer(Lexer):
 
 
 def tokens(
-    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None
+    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None,
+    start: tuple[int, int, int, int] | None = None,
 ) -> Iterator[Token]:
     """The tokens of ``text``. ``states`` maps a parser state to what it accepts, and
     ``parser_state.state_stack[-1]`` is the parser's state whenever the next token is read.
 
     A punctuation kind in ``unread`` is yielded as the token given there, with no position: for a
     parse that nothing reads these tokens from (Lark's tree builder drops them) and that goes back
-    to the positioned tokens when it meets an error.
+    to the positioned tokens when it meets an error. ``start`` is ``(position, end, line, line
+    start)`` to tokenize only ``text[position:end]``, which lies on that line.
     """
     state_stack = parser_state.state_stack
     unread = unread or {}
-    line, line_start, position, end = 1, 0, 0, len(text)
+    position, end, line, line_start = start or (0, len(text), 1, 0)
     match, count_newlines, find_newline, new_str = _TOKEN.match, text.count, text.rfind, _new_str
     while position < end:
-        found = match(text, position)
+        found = match(text, position, end)
         if found is None:
             # Only whitespace can precede a character no token starts with.
             stop = end - len(text[position:].lstrip(" \t\f\r\n"))
@@ -127,3 +129,106 @@ def tokens(
             on_comment(token)
             continue
         yield token
+
+
+_KEYWORD = "|".join(KEYWORDS)
+_CANDIDATE = re.compile(
+    r"""([ \t\f\r]*)
+    (?: ((?:{keywords})(?![A-Za-z0-9_]))
+      | ([a-z][A-Za-z0-9_]*\()
+      | ([A-Za-z_][A-Za-z0-9_]*\.[a-z][A-Za-z0-9_]*)
+      | ([A-Z_][A-Za-z0-9_]*)
+      | ([a-z][A-Za-z0-9_]*)
+      | (-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)
+      | (->|>=|[()\[\],.&|~:=])
+      | ("(?:\\.|[^"\\])*"|%.*|.))""".format(keywords=_KEYWORD),
+    re.VERBOSE,
+)
+"""One line's candidate tokens, as ``(space, keyword, functor, state, var, atom, number, mark, other)``.
+
+The alternatives are ordered so that the parser state decides only a keyword, ``take(`` and
+``hand.free``: a keyword is its own candidate, so an atom candidate is never a keyword, never
+followed by ``(`` and never by ``.attribute``. ``other`` is a string, a comment or a character no
+token starts with. Every token lies on one line (a string or a comment stops at the newline)."""
+
+
+def line_tokens(
+    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None
+) -> Iterator[Token]:
+    """The tokens :func:`tokens` makes of ``text``, from one ``findall`` per line (half its cost).
+
+    A token has its kind, value, line and column only, which is all the parser's callbacks read.
+    Wherever the parser state must split a candidate or join it with the next (``dmp(`` where only
+    ``dmp`` fits, ``gripper(open)``, ``true.false``), the rest of the line goes through
+    :func:`tokens`, which therefore decides every case the same way.
+    """
+    state_stack = parser_state.state_stack
+    unread = unread or {}
+    shared = {mark: unread[kind] for mark, kind in PUNCTUATION.items() if kind in unread}
+    placed = {mark: kind for mark, kind in PUNCTUATION.items() if kind not in unread}
+    new_str, candidates, keyword_kind = _new_str, _CANDIDATE.findall, KEYWORDS.__getitem__
+    line_start = 0
+    for number, line in enumerate(text.split("\n"), 1):
+        column = 1
+        for space, keyword, functor, state, var, atom, numeral, mark, other in candidates(line):
+            column += len(space)
+            if mark:
+                token = shared.get(mark)
+                if token is not None:
+                    yield token
+                    column += len(mark)
+                    continue
+                kind, value = placed[mark], mark
+            elif state:
+                if "STATE" not in states[state_stack[-1]]:
+                    break
+                kind, value = "STATE", state
+            elif functor:
+                if "FUNCTOR" in states[state_stack[-1]]:
+                    kind, value = "FUNCTOR", functor
+                else:
+                    # `dmp(` where the parser takes an atom and then `(`.
+                    token = new_str(Token, functor[:-1])
+                    token.type, token.value, token.line, token.column = "ATOM", functor[:-1], number, column
+                    yield token
+                    column += len(functor) - 1
+                    token = shared.get("(")
+                    if token is not None:
+                        yield token
+                        column += 1
+                        continue
+                    kind, value = placed["("], "("
+            elif var:
+                kind, value = "VAR", var
+            elif atom:
+                kind, value = "ATOM", atom
+            elif keyword:
+                accepts = states[state_stack[-1]]
+                kind, value = keyword_kind(keyword), keyword
+                if kind not in accepts and "ATOM" in accepts:
+                    if line[column - 1 + len(keyword) : column + len(keyword)] in ("(", "."):
+                        break
+                    kind = "ATOM"
+            elif numeral:
+                kind, value = "NUMBER", numeral
+            elif other[0] == '"' and len(other) > 1:
+                kind, value = "STRING", other
+            elif other[0] == "%":
+                # The comment is the rest of the line.
+                if on_comment is not None:
+                    start = line_start + column - 1
+                    on_comment(Token("COMMENT", other, start, number, column, number, column + len(other),
+                                     start + len(other)))
+                continue
+            else:
+                break
+            token = new_str(Token, value)
+            token.type, token.value, token.line, token.column = kind, value, number, column
+            yield token
+            column += len(value)
+        else:
+            line_start += len(line) + 1
+            continue
+        yield from tokens(text, states, parser_state, on_comment, unread,
+                          (line_start + column - 1, line_start + len(line), number, line_start))
+        line_start += len(line) + 1

@@ -16,12 +16,35 @@ from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
 from lark.parse_tree_builder import ChildFilterLALR_NoPlaceholders, ExpandSingleChild
 from lark.parsers.lalr_analysis import Shift
+from pydantic import BaseModel
 
 from ktdsl.errors import KtSemanticError, KtSyntaxError, SourceLocation
-from ktdsl.grammar.lexer import KtLexer, tokens
+from ktdsl.grammar.lexer import KtLexer, line_tokens
 from ktdsl.grammar.model import (
+    And,
+    Atom,
+    Child,
+    Comment,
+    Compound,
+    Const,
+    Effect,
+    Expect,
+    HumanTask,
+    Include,
+    Not,
+    OpenTask,
+    Or,
+    Param,
+    Primitive,
+    Robot,
+    Rule,
+    Scene,
+    Schema,
     Span,
+    StateVar,
+    TaskDecl,
     TaskFile,
+    Var,
 )
 from ktdsl.grammar.syntax_errors import describe_syntax_error
 
@@ -40,7 +63,7 @@ class _Context:
     def __init__(self) -> None:
         self.path = "<string>"
         self.text = ""
-        self.comments: list[dict[str, object]] = []
+        self.comments: list[Comment] = []
 
     def reset(self, path: str, text: str) -> None:
         self.path = path
@@ -48,7 +71,7 @@ class _Context:
         self.comments = []
 
     def token_span(self, token: Token) -> Span:
-        return _new_span((self.path, token.line, token.column, token.end_line))
+        return _new_span((self.path, token.line, token.column, token.line))
 
     def located(self, message: str, span: Span) -> KtSemanticError:
         return KtSemanticError(
@@ -58,7 +81,9 @@ class _Context:
     def on_comment(self, token: Token) -> None:
         line_start = self.text.rfind("\n", 0, token.start_pos) + 1
         trailing = self.text[line_start : token.start_pos].strip() != ""
-        self.comments.append({"text": str(token)[1:], "trailing": trailing, "span": self.token_span(token)})
+        self.comments.append(
+            _built(Comment, {"span": self.token_span(token), "text": str(token)[1:], "trailing": trailing})
+        )
 
 
 def source_line(text: str, line: int) -> str | None:
@@ -79,15 +104,46 @@ def _number(token: str) -> float | int:
     return float(token) if any(c in token for c in ".eE") else int(token)
 
 
+_new_node = object.__new__
+_set_dict, _set_fields_set, _set_extra, _set_private = (
+    BaseModel.__dict__[slot].__set__
+    for slot in ("__dict__", "__pydantic_fields_set__", "__pydantic_extra__", "__pydantic_private__")
+)
+
+
+def _built(model: type[BaseModel], fields: dict[str, object]) -> BaseModel:
+    """``model.model_validate(fields)`` without validating: the node pydantic-core would build.
+
+    ``fields`` are valid by construction (the grammar's tokens, converted by the callbacks, and nodes
+    built here), so validating them again only costs time: twice the rest of building a node. As
+    pydantic stores a validated node, they are every field of ``model`` in its field order (span
+    first), and the fields set are the ones given. Fields with a default may be left out
+    (:data:`_DEFAULTED`). tests/grammar/parsing/test_built_models.py checks every bundled and corpus
+    file against a validated build.
+    """
+    node = _new_node(model)
+    defaults = _DEFAULTED.get(model)
+    _set_dict(node, fields if defaults is None else {name: fields.get(name, defaults.get(name))
+                                                     for name in model.model_fields})
+    _set_fields_set(node, set(fields))
+    _set_extra(node, None)
+    _set_private(node, None)
+    return node
+
+
+# The nodes whose callbacks leave out fields, and the default of each field.
+_DEFAULTED = {
+    model: {name: field.get_default(call_default_factory=True) for name, field in model.model_fields.items()}
+    for model in (Primitive, Effect)
+}
+
+
 class _ToModel(Transformer):
-    """Builds the model's input bottom-up while the LALR parser reduces (inlined into Lark for speed).
+    """Builds the model bottom-up while the LALR parser reduces (inlined into Lark for speed).
 
-    Each node is the dict of its fields (with ``kind``, which tells pydantic's tagged unions apart);
-    :func:`parse_text` validates the whole file in one ``TaskFile.model_validate`` call, which builds
-    every node in pydantic-core: a third of the cost of one ``Node(...)`` call per node.
-
-    Positions come from the tokens the grammar keeps on purpose: a statement's keyword and final
-    ``.``, a child's ``(``, a negation's ``~``.
+    Each callback gives :func:`_built` a node's fields, already valid (see there). Positions come
+    from the tokens the grammar keeps on purpose: a statement's keyword and final ``.``, a child's
+    ``(``, a negation's ``~``. Every token lies on one line, so a token's span ends on its own line.
     """
 
     def __init__(self, context: _Context):
@@ -95,7 +151,7 @@ class _ToModel(Transformer):
         self.ctx = context
 
     def _statement_span(self, keyword: Token, dot: Token) -> Span:
-        return _new_span((self.ctx.path, keyword.line, keyword.column, dot.end_line))
+        return _new_span((self.ctx.path, keyword.line, keyword.column, dot.line))
 
     def start(self, items):
         return items
@@ -104,55 +160,65 @@ class _ToModel(Transformer):
     # The hottest callbacks build their span inline (one Python call less per node).
     def atom(self, items):
         token = items[0]
-        return {"kind": "atom", "name": token.value,
-                "span": _new_span((self.ctx.path, token.line, token.column, token.end_line))}
+        line = token.line
+        return _built(Atom, {"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "atom",
+                             "name": token.value})
 
     def var(self, items):
         token = items[0]
-        return {"kind": "var", "name": token.value,
-                "span": _new_span((self.ctx.path, token.line, token.column, token.end_line))}
+        line = token.line
+        return _built(Var, {"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "var",
+                            "name": token.value})
 
     def compound(self, items):
         functor = items[0]
         name = functor.value[:-1] if functor.type == "FUNCTOR" else functor.value
-        span = _new_span((self.ctx.path, functor.line, functor.column, functor.end_line))
-        return {"kind": "compound", "functor": name, "args": items[1:], "span": span}
+        line = functor.line
+        span = _new_span((self.ctx.path, line, functor.column, line))
+        return _built(Compound, {"span": span, "kind": "compound", "functor": name, "args": tuple(items[1:])})
 
     # Conditions.
     def true(self, items):
-        return {"kind": "const", "value": True, "span": self.ctx.token_span(items[0])}
+        return _built(Const, {"span": self.ctx.token_span(items[0]), "kind": "const", "value": True})
 
     def false(self, items):
-        return {"kind": "const", "value": False, "span": self.ctx.token_span(items[0])}
+        return _built(Const, {"span": self.ctx.token_span(items[0]), "kind": "const", "value": False})
 
     def state_var(self, items):
         first = items[0]
-        span = _new_span((self.ctx.path, first.line, first.column, first.end_line))
+        line = first.line
+        span = _new_span((self.ctx.path, line, first.column, line))
         if len(items) == 1:
             name, attribute = first.value.split(".")
         else:
             name, attribute = first.value, items[1].value
-        subject = {"kind": "var" if name[0].isupper() or name[0] == "_" else "atom", "name": name, "span": span}
-        return {"kind": "statevar", "subject": subject, "attribute": attribute, "span": span}
+        if name[0].isupper() or name[0] == "_":
+            subject = _built(Var, {"span": span, "kind": "var", "name": name})
+        else:
+            subject = _built(Atom, {"span": span, "kind": "atom", "name": name})
+        return _built(StateVar, {"span": span, "kind": "statevar", "subject": subject, "attribute": attribute})
 
     def not_(self, items):
-        return {"kind": "not", "operand": items[1], "span": self.ctx.token_span(items[0])}
+        return _built(Not, {"span": self.ctx.token_span(items[0]), "kind": "not", "operand": items[1]})
 
     def and_(self, items):
-        return {"kind": "and", "operands": items, "span": items[0]["span"]}
+        return _built(And, {"span": items[0].span, "kind": "and", "operands": tuple(items)})
 
     def or_(self, items):
-        return {"kind": "or", "operands": items, "span": items[0]["span"]}
+        return _built(Or, {"span": items[0].span, "kind": "or", "operands": tuple(items)})
 
     # Statements.
     def include(self, items):
-        return {"kind": "include", "path": _unquote(items[1]), "span": self._statement_span(items[0], items[-1])}
+        return _built(Include, {"span": self._statement_span(items[0], items[-1]), "kind": "include",
+                                "path": _unquote(items[1])})
 
     def scene(self, items):
-        return {"kind": "scene", "path": _unquote(items[1]), "span": self._statement_span(items[0], items[-1])}
+        return _built(Scene, {"span": self._statement_span(items[0], items[-1]), "kind": "scene",
+                              "path": _unquote(items[1])})
 
     def robot(self, items):
-        return {"kind": "robot", "name": _unquote(items[1]), "span": self._statement_span(items[0], items[-1])}
+        return _built(Robot, {"span": self._statement_span(items[0], items[-1]), "kind": "robot",
+                              "name": _unquote(items[1])})
 
     def number(self, items):
         return _number(items[0])
@@ -167,47 +233,51 @@ class _ToModel(Transformer):
         return False
 
     def param(self, items):
-        return {"kind": "param", "name": str(items[1]), "value": items[2],
-                "span": self._statement_span(items[0], items[-1])}
+        return _built(Param, {"span": self._statement_span(items[0], items[-1]), "kind": "param",
+                              "name": str(items[1]), "value": items[2]})
 
     def task(self, items):
-        return {"kind": "task", "root": items[1], "span": self._statement_span(items[0], items[-1])}
+        return _built(TaskDecl, {"span": self._statement_span(items[0], items[-1]), "kind": "task",
+                                 "root": items[1]})
 
     def child(self, items):
         weight = float(items[3]) if len(items) == 4 else 1.0
-        return {"behavior": items[1], "releaser": items[2], "weight": weight, "span": self.ctx.token_span(items[0])}
+        return _built(Child, {"span": self.ctx.token_span(items[0]), "behavior": items[1], "releaser": items[2],
+                              "weight": weight})
 
     def schema(self, items):
-        return {"kind": "schema", "head": items[1], "children": items[2:-2], "post": items[-2],
-                "span": self._statement_span(items[0], items[-1])}
+        return _built(Schema, {"span": self._statement_span(items[0], items[-1]), "kind": "schema",
+                               "head": items[1], "children": tuple(items[2:-2]), "post": items[-2]})
 
     def open_task(self, items):
-        return {"kind": "open", "head": items[1], "post": items[2], "span": self._statement_span(items[0], items[-1])}
+        return _built(OpenTask, {"span": self._statement_span(items[0], items[-1]), "kind": "open",
+                                 "head": items[1], "post": items[2]})
 
     def human_task(self, items):
-        return {"kind": "human", "head": items[1], "post": items[2], "span": self._statement_span(items[0], items[-1])}
+        return _built(HumanTask, {"span": self._statement_span(items[0], items[-1]), "kind": "human",
+                                  "head": items[1], "post": items[2]})
 
     def expect(self, items):
         at_least = float(items[2]) if len(items) == 4 else None
-        return {"kind": "expect", "judge": items[1], "at_least": at_least,
-                "span": self._statement_span(items[0], items[-1])}
+        return _built(Expect, {"span": self._statement_span(items[0], items[-1]), "kind": "expect",
+                               "judge": items[1], "at_least": at_least})
 
     def set_effect(self, items):
-        return {"action": "set", "var": items[0], "span": items[0]["span"]}
+        return _built(Effect, {"span": items[0].span, "action": "set", "var": items[0]})
 
     def clear_effect(self, items):
-        return {"action": "clear", "var": items[1], "span": self.ctx.token_span(items[0])}
+        return _built(Effect, {"span": self.ctx.token_span(items[0]), "action": "clear", "var": items[1]})
 
     def assign_effect(self, items):
-        return {"action": "assign", "behavior": items[1], "span": self.ctx.token_span(items[0])}
+        return _built(Effect, {"span": self.ctx.token_span(items[0]), "action": "assign", "behavior": items[1]})
 
     def rule(self, items):
         body = items[1:-1]
-        # Effects are the only nodes with an ``action``; the terms before them are the event and guards.
-        terms = [item for item in body if "action" not in item]
-        effects = [item for item in body if "action" in item]
-        return {"kind": "rule", "event": terms[0], "guards": terms[1:], "effects": effects,
-                "span": self._statement_span(items[0], items[-1])}
+        # Effects follow the event and the guards.
+        terms = tuple(item for item in body if item.__class__ is not Effect)
+        effects = tuple(item for item in body if item.__class__ is Effect)
+        return _built(Rule, {"span": self._statement_span(items[0], items[-1]), "kind": "rule", "event": terms[0],
+                             "guards": terms[1:], "effects": effects})
 
     # Primitives: a field is (name token, value) until the primitive checks it.
     def field_atom(self, items):
@@ -226,7 +296,8 @@ class _ToModel(Transformer):
                 f"unknown primitive kind '{kind}'; expected one of: {', '.join(PRIMITIVE_KINDS)}",
                 self.ctx.token_span(kind),
             )
-        values: dict[str, object] = {}
+        values: dict[str, object] = {"span": self._statement_span(items[0], items[-1]), "kind": "primitive",
+                                     "head": head, "motion": str(kind)}
         for name, value in fields:
             field_span = self.ctx.token_span(name)
             if name not in PRIMITIVE_FIELDS:
@@ -236,8 +307,7 @@ class _ToModel(Transformer):
             if name in values:
                 raise self.ctx.located(f"primitive field '{name}' is given twice", field_span)
             values[str(name)] = _field_value(self.ctx, str(name), value, field_span)
-        return {"kind": "primitive", "head": head, "motion": str(kind),
-                "span": self._statement_span(items[0], items[-1]), **values}
+        return _built(Primitive, values)
 
 
 def _field_value(ctx: _Context, name: str, value: object, span: Span) -> object:
@@ -331,7 +401,7 @@ class _FastLALR:
         self.state_stack = state_stack = [self.start_state]
         value_stack: list[object] = []
         try:
-            for token in chain(tokens(text, table, self, self.on_comment, self.unread), (_END,)):
+            for token in chain(line_tokens(text, table, self, self.on_comment, self.unread), (_END,)):
                 kind = token.type
                 while True:
                     action = table[state_stack[-1]][kind]
@@ -398,9 +468,8 @@ def _model(lalr_loop: Callable[[str], object], text: str, path: str) -> TaskFile
     """The model of ``text`` parsed by ``lalr_loop``: :class:`_FastLALR`'s or Lark's own (same result)."""
     _CONTEXT.reset(path, text)
     statements = lalr_loop(text)
-    return TaskFile.model_validate(
-        {"path": path, "statements": statements, "comments": _CONTEXT.comments, "span": Span(path=path)}
-    )
+    return _built(TaskFile, {"span": Span(path=path), "path": path, "statements": tuple(statements),
+                             "comments": tuple(_CONTEXT.comments)})
 
 
 @contextmanager
