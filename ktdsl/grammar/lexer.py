@@ -131,25 +131,28 @@ def tokens(
         yield token
 
 
-_KEYWORD = "|".join(KEYWORDS)
+_NAME = "[A-Za-z0-9_]*"
 _CANDIDATE = re.compile(
     r"""([ \t\f\r]*)
-    (?: ((?:{keywords})(?![A-Za-z0-9_]))
-      | ([a-z][A-Za-z0-9_]*\()
-      | ([A-Za-z_][A-Za-z0-9_]*\.[a-z][A-Za-z0-9_]*)
-      | ([A-Z_][A-Za-z0-9_]*)
-      | ([a-z][A-Za-z0-9_]*)
-      | (-?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?)
-      | (->|>=|[()\[\],.&|~:=])
-      | ("(?:\\.|[^"\\])*"|%.*|.))""".format(keywords=_KEYWORD),
+    ( ->|>=|[()\[\],.&|~:=]
+    | (?:{keywords})(?![A-Za-z0-9_])
+    | [a-z]{name}\(
+    | [A-Za-z_]{name}\.[a-z]{name}
+    | [A-Za-z_]{name}
+    | -?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?
+    | "(?:\\.|[^"\\])*"
+    | %.*
+    | .)""".format(keywords="|".join(KEYWORDS), name=_NAME),
     re.VERBOSE,
 )
-"""One line's candidate tokens, as ``(space, keyword, functor, state, var, atom, number, mark, other)``.
+"""One line's candidate tokens, as ``(space, candidate)``.
 
 The alternatives are ordered so that the parser state decides only a keyword, ``take(`` and
-``hand.free``: a keyword is its own candidate, so an atom candidate is never a keyword, never
-followed by ``(`` and never by ``.attribute``. ``other`` is a string, a comment or a character no
-token starts with. Every token lies on one line (a string or a comment stops at the newline)."""
+``hand.free``: a keyword is its own candidate, so any other name is never a keyword, never
+followed by ``(`` and never by ``.attribute``. Every token lies on one line (a string or a comment
+stops at the newline). The last alternative is a character no token starts with."""
+_NAME_START = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZ_abcdefghijklmnopqrstuvwxyz")
+_NUMBER_START = frozenset("-0123456789")
 
 
 def line_tokens(
@@ -166,62 +169,66 @@ def line_tokens(
     unread = unread or {}
     shared = {mark: unread[kind] for mark, kind in PUNCTUATION.items() if kind in unread}
     placed = {mark: kind for mark, kind in PUNCTUATION.items() if kind not in unread}
-    new_str, candidates, keyword_kind = _new_str, _CANDIDATE.findall, KEYWORDS.__getitem__
+    new_str, candidates, keyword_kind = _new_str, _CANDIDATE.findall, KEYWORDS.get
     line_start = 0
     for number, line in enumerate(text.split("\n"), 1):
         column = 1
-        for space, keyword, functor, state, var, atom, numeral, mark, other in candidates(line):
+        for space, value in candidates(line):
             column += len(space)
-            if mark:
-                token = shared.get(mark)
-                if token is not None:
-                    yield token
-                    column += len(mark)
-                    continue
-                kind, value = placed[mark], mark
-            elif state:
-                if "STATE" not in states[state_stack[-1]]:
-                    break
-                kind, value = "STATE", state
-            elif functor:
-                if "FUNCTOR" in states[state_stack[-1]]:
-                    kind, value = "FUNCTOR", functor
-                else:
-                    # `dmp(` where the parser takes an atom and then `(`.
-                    token = new_str(Token, functor[:-1])
-                    token.type, token.value, token.line, token.column = "ATOM", functor[:-1], number, column
-                    yield token
-                    column += len(functor) - 1
-                    token = shared.get("(")
-                    if token is not None:
-                        yield token
-                        column += 1
-                        continue
-                    kind, value = placed["("], "("
-            elif var:
-                kind, value = "VAR", var
-            elif atom:
-                kind, value = "ATOM", atom
-            elif keyword:
-                accepts = states[state_stack[-1]]
-                kind, value = keyword_kind(keyword), keyword
-                if kind not in accepts and "ATOM" in accepts:
-                    if line[column - 1 + len(keyword) : column + len(keyword)] in ("(", "."):
-                        break
-                    kind = "ATOM"
-            elif numeral:
-                kind, value = "NUMBER", numeral
-            elif other[0] == '"' and len(other) > 1:
-                kind, value = "STRING", other
-            elif other[0] == "%":
-                # The comment is the rest of the line.
-                if on_comment is not None:
-                    start = line_start + column - 1
-                    on_comment(Token("COMMENT", other, start, number, column, number, column + len(other),
-                                     start + len(other)))
+            token = shared.get(value)
+            if token is not None:
+                yield token
+                column += len(value)
                 continue
-            else:
-                break
+            kind = placed.get(value)
+            if kind is None:
+                first = value[0]
+                if first in _NAME_START:
+                    if value[-1] == "(":
+                        if "FUNCTOR" in states[state_stack[-1]]:
+                            kind = "FUNCTOR"
+                        else:
+                            # `dmp(` where the parser takes an atom and then `(`.
+                            token = new_str(Token, value[:-1])
+                            token.type, token.value, token.line, token.column = "ATOM", value[:-1], number, column
+                            yield token
+                            column += len(value) - 1
+                            value = "("
+                            token = shared.get(value)
+                            if token is not None:
+                                yield token
+                                column += 1
+                                continue
+                            kind = placed[value]
+                    elif "." in value:
+                        if "STATE" not in states[state_stack[-1]]:
+                            break
+                        kind = "STATE"
+                    elif value < "a":
+                        kind = "VAR"
+                    else:
+                        kind = keyword_kind(value)
+                        if kind is None:
+                            kind = "ATOM"
+                        else:
+                            accepts = states[state_stack[-1]]
+                            if kind not in accepts and "ATOM" in accepts:
+                                if line[column - 1 + len(value) : column + len(value)] in ("(", "."):
+                                    break
+                                kind = "ATOM"
+                elif first in _NUMBER_START and value != "-":
+                    kind = "NUMBER"
+                elif first == '"' and len(value) > 1:
+                    kind = "STRING"
+                elif first == "%":
+                    # The comment is the rest of the line.
+                    if on_comment is not None:
+                        start = line_start + column - 1
+                        on_comment(Token("COMMENT", value, start, number, column, number, column + len(value),
+                                         start + len(value)))
+                    continue
+                else:
+                    break
             token = new_str(Token, value)
             token.type, token.value, token.line, token.column = kind, value, number, column
             yield token

@@ -437,15 +437,40 @@ def _reduction(callback, rule) -> tuple[object, object]:
 
     A ``?rule`` that passes its single child up is ``(None, None)``. Lark's child filter, which drops
     the tokens no callback reads (``','``, ``')'``), is an ``itemgetter`` when it inlines no ``_rule``
-    (a slice for one child, so that the callback still gets a list).
+    (a slice for one child, so that the callback still gets a list). A ``_rule``'s value (Lark's
+    repetitions, ``child ("," child)*``) is the list of its children rather than Lark's tree of them.
     """
     if isinstance(callback, ExpandSingleChild) and len(rule.expansion) == 1:
         return None, None
-    if isinstance(callback, ChildFilterLALR_NoPlaceholders) and not any(inline for _, inline in callback.to_include):
+    inlined = rule.origin.name.startswith("_")
+    if isinstance(callback, ChildFilterLALR_NoPlaceholders):
+        builder = _same if inlined else callback.node_builder
+        if any(expand for _, expand in callback.to_include):
+            return builder, partial(_kept_children, tuple(callback.to_include))
         kept = [index for index, _ in callback.to_include]
-        pick = itemgetter(slice(kept[0], kept[0] + 1)) if len(kept) == 1 else itemgetter(*kept)
-        return callback.node_builder, pick
-    return callback, None
+        return builder, itemgetter(slice(kept[0], kept[0] + 1)) if len(kept) == 1 else itemgetter(*kept)
+    return (_same if inlined else callback), None
+
+
+def _same(children: list) -> list:
+    return children
+
+
+def _kept_children(to_include: tuple[tuple[int, bool], ...], children: list) -> list:
+    """Lark's child filter for a rule that inlines ``_rule``s, whose values are lists here.
+
+    As in Lark, a left-recursive repetition extends its first child's list in place (LALR never
+    shares a value between two nodes), so a long repetition costs no copies.
+    """
+    kept: list = []
+    for index, expand in to_include:
+        if not expand:
+            kept.append(children[index])
+        elif kept:
+            kept += children[index]
+        else:
+            kept = children[index]
+    return kept
 
 
 _FAST = _FastLALR(_PARSER)
