@@ -82,7 +82,7 @@ class _Context:
         line_start = self.text.rfind("\n", 0, token.start_pos) + 1
         trailing = self.text[line_start : token.start_pos].strip() != ""
         self.comments.append(
-            _built(Comment, {"span": self.token_span(token), "text": str(token)[1:], "trailing": trailing})
+            _comment({"span": self.token_span(token), "text": str(token)[1:], "trailing": trailing})
         )
 
 
@@ -111,31 +111,47 @@ _set_dict, _set_fields_set, _set_extra, _set_private = (
 )
 
 
-def _built(model: type[BaseModel], fields: dict[str, object]) -> BaseModel:
-    """``model.model_validate(fields)`` without validating: the node pydantic-core would build.
+def _builder(model: type[BaseModel], leaves_out: bool = False) -> Callable[[dict[str, object]], BaseModel]:
+    """``model.model_validate`` for fields that are valid by construction: the node pydantic would
+    build, without validating it again (which would double the cost of the node).
 
-    ``fields`` are valid by construction (the grammar's tokens, converted by the callbacks, and nodes
-    built here), so validating them again only costs time: twice the rest of building a node. As
-    pydantic stores a validated node, they are every field of ``model`` in its field order (span
-    first), and the fields set are the ones given. Fields with a default may be left out
-    (:data:`_DEFAULTED`). tests/grammar/parsing/test_built_models.py checks every bundled and corpus
-    file against a validated build.
+    The callbacks convert the grammar's tokens to the fields' types and nest nodes built here, so
+    validating only costs time. As pydantic stores a validated node, the fields come in the model's
+    field order (span first), and every field is given and set; with ``leaves_out``, the source may
+    leave fields out, which take their defaults and are not set. ``builder.model`` names the model:
+    tests/grammar/parsing/test_built_models.py swaps every builder for ``model.model_validate`` and
+    checks that each bundled and corpus file gives the same nodes.
     """
-    node = _new_node(model)
-    defaults = _DEFAULTED.get(model)
-    _set_dict(node, fields if defaults is None else {name: fields.get(name, defaults.get(name))
-                                                     for name in model.model_fields})
-    _set_fields_set(node, set(fields))
-    _set_extra(node, None)
-    _set_private(node, None)
-    return node
+    names = tuple(model.model_fields)
+    every_field = set(names)
+    defaults = {name: field.get_default(call_default_factory=True) for name, field in model.model_fields.items()}
+
+    def build(fields: dict[str, object]) -> BaseModel:
+        node = _new_node(model)
+        _set_dict(node, fields)
+        _set_fields_set(node, every_field.copy())
+        _set_extra(node, None)
+        _set_private(node, None)
+        return node
+
+    def build_with_defaults(given: dict[str, object]) -> BaseModel:
+        node = build({name: given[name] if name in given else defaults[name] for name in names})
+        _set_fields_set(node, set(given))
+        return node
+
+    builder = build_with_defaults if leaves_out else build
+    builder.model = model  # type: ignore[attr-defined]
+    return builder
 
 
-# The nodes whose callbacks leave out fields, and the default of each field.
-_DEFAULTED = {
-    model: {name: field.get_default(call_default_factory=True) for name, field in model.model_fields.items()}
-    for model in (Primitive, Effect)
-}
+_atom, _var, _compound, _const, _state_var, _not, _and, _or = map(
+    _builder, (Atom, Var, Compound, Const, StateVar, Not, And, Or)
+)
+_include, _scene, _robot, _param, _task, _child, _schema, _open_task, _human_task, _expect, _rule = map(
+    _builder, (Include, Scene, Robot, Param, TaskDecl, Child, Schema, OpenTask, HumanTask, Expect, Rule)
+)
+_comment, _task_file = _builder(Comment), _builder(TaskFile)
+_effect, _primitive = _builder(Effect, leaves_out=True), _builder(Primitive, leaves_out=True)
 
 
 class _ToModel(Transformer):
@@ -161,13 +177,13 @@ class _ToModel(Transformer):
     def atom(self, items):
         token = items[0]
         line = token.line
-        return _built(Atom, {"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "atom",
+        return _atom({"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "atom",
                              "name": token.value})
 
     def var(self, items):
         token = items[0]
         line = token.line
-        return _built(Var, {"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "var",
+        return _var({"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "var",
                             "name": token.value})
 
     def compound(self, items):
@@ -175,14 +191,14 @@ class _ToModel(Transformer):
         name = functor.value[:-1] if functor.type == "FUNCTOR" else functor.value
         line = functor.line
         span = _new_span((self.ctx.path, line, functor.column, line))
-        return _built(Compound, {"span": span, "kind": "compound", "functor": name, "args": tuple(items[1:])})
+        return _compound({"span": span, "kind": "compound", "functor": name, "args": tuple(items[1:])})
 
     # Conditions.
     def true(self, items):
-        return _built(Const, {"span": self.ctx.token_span(items[0]), "kind": "const", "value": True})
+        return _const({"span": self.ctx.token_span(items[0]), "kind": "const", "value": True})
 
     def false(self, items):
-        return _built(Const, {"span": self.ctx.token_span(items[0]), "kind": "const", "value": False})
+        return _const({"span": self.ctx.token_span(items[0]), "kind": "const", "value": False})
 
     def state_var(self, items):
         first = items[0]
@@ -193,31 +209,31 @@ class _ToModel(Transformer):
         else:
             name, attribute = first.value, items[1].value
         if name[0].isupper() or name[0] == "_":
-            subject = _built(Var, {"span": span, "kind": "var", "name": name})
+            subject = _var({"span": span, "kind": "var", "name": name})
         else:
-            subject = _built(Atom, {"span": span, "kind": "atom", "name": name})
-        return _built(StateVar, {"span": span, "kind": "statevar", "subject": subject, "attribute": attribute})
+            subject = _atom({"span": span, "kind": "atom", "name": name})
+        return _state_var({"span": span, "kind": "statevar", "subject": subject, "attribute": attribute})
 
     def not_(self, items):
-        return _built(Not, {"span": self.ctx.token_span(items[0]), "kind": "not", "operand": items[1]})
+        return _not({"span": self.ctx.token_span(items[0]), "kind": "not", "operand": items[1]})
 
     def and_(self, items):
-        return _built(And, {"span": items[0].span, "kind": "and", "operands": tuple(items)})
+        return _and({"span": items[0].span, "kind": "and", "operands": tuple(items)})
 
     def or_(self, items):
-        return _built(Or, {"span": items[0].span, "kind": "or", "operands": tuple(items)})
+        return _or({"span": items[0].span, "kind": "or", "operands": tuple(items)})
 
     # Statements.
     def include(self, items):
-        return _built(Include, {"span": self._statement_span(items[0], items[-1]), "kind": "include",
+        return _include({"span": self._statement_span(items[0], items[-1]), "kind": "include",
                                 "path": _unquote(items[1])})
 
     def scene(self, items):
-        return _built(Scene, {"span": self._statement_span(items[0], items[-1]), "kind": "scene",
+        return _scene({"span": self._statement_span(items[0], items[-1]), "kind": "scene",
                               "path": _unquote(items[1])})
 
     def robot(self, items):
-        return _built(Robot, {"span": self._statement_span(items[0], items[-1]), "kind": "robot",
+        return _robot({"span": self._statement_span(items[0], items[-1]), "kind": "robot",
                               "name": _unquote(items[1])})
 
     def number(self, items):
@@ -233,50 +249,50 @@ class _ToModel(Transformer):
         return False
 
     def param(self, items):
-        return _built(Param, {"span": self._statement_span(items[0], items[-1]), "kind": "param",
+        return _param({"span": self._statement_span(items[0], items[-1]), "kind": "param",
                               "name": str(items[1]), "value": items[2]})
 
     def task(self, items):
-        return _built(TaskDecl, {"span": self._statement_span(items[0], items[-1]), "kind": "task",
+        return _task({"span": self._statement_span(items[0], items[-1]), "kind": "task",
                                  "root": items[1]})
 
     def child(self, items):
         weight = float(items[3]) if len(items) == 4 else 1.0
-        return _built(Child, {"span": self.ctx.token_span(items[0]), "behavior": items[1], "releaser": items[2],
+        return _child({"span": self.ctx.token_span(items[0]), "behavior": items[1], "releaser": items[2],
                               "weight": weight})
 
     def schema(self, items):
-        return _built(Schema, {"span": self._statement_span(items[0], items[-1]), "kind": "schema",
+        return _schema({"span": self._statement_span(items[0], items[-1]), "kind": "schema",
                                "head": items[1], "children": tuple(items[2:-2]), "post": items[-2]})
 
     def open_task(self, items):
-        return _built(OpenTask, {"span": self._statement_span(items[0], items[-1]), "kind": "open",
+        return _open_task({"span": self._statement_span(items[0], items[-1]), "kind": "open",
                                  "head": items[1], "post": items[2]})
 
     def human_task(self, items):
-        return _built(HumanTask, {"span": self._statement_span(items[0], items[-1]), "kind": "human",
+        return _human_task({"span": self._statement_span(items[0], items[-1]), "kind": "human",
                                   "head": items[1], "post": items[2]})
 
     def expect(self, items):
         at_least = float(items[2]) if len(items) == 4 else None
-        return _built(Expect, {"span": self._statement_span(items[0], items[-1]), "kind": "expect",
+        return _expect({"span": self._statement_span(items[0], items[-1]), "kind": "expect",
                                "judge": items[1], "at_least": at_least})
 
     def set_effect(self, items):
-        return _built(Effect, {"span": items[0].span, "action": "set", "var": items[0]})
+        return _effect({"span": items[0].span, "action": "set", "var": items[0]})
 
     def clear_effect(self, items):
-        return _built(Effect, {"span": self.ctx.token_span(items[0]), "action": "clear", "var": items[1]})
+        return _effect({"span": self.ctx.token_span(items[0]), "action": "clear", "var": items[1]})
 
     def assign_effect(self, items):
-        return _built(Effect, {"span": self.ctx.token_span(items[0]), "action": "assign", "behavior": items[1]})
+        return _effect({"span": self.ctx.token_span(items[0]), "action": "assign", "behavior": items[1]})
 
     def rule(self, items):
         body = items[1:-1]
         # Effects follow the event and the guards.
         terms = tuple(item for item in body if item.__class__ is not Effect)
         effects = tuple(item for item in body if item.__class__ is Effect)
-        return _built(Rule, {"span": self._statement_span(items[0], items[-1]), "kind": "rule", "event": terms[0],
+        return _rule({"span": self._statement_span(items[0], items[-1]), "kind": "rule", "event": terms[0],
                              "guards": terms[1:], "effects": effects})
 
     # Primitives: a field is (name token, value) until the primitive checks it.
@@ -307,7 +323,7 @@ class _ToModel(Transformer):
             if name in values:
                 raise self.ctx.located(f"primitive field '{name}' is given twice", field_span)
             values[str(name)] = _field_value(self.ctx, str(name), value, field_span)
-        return _built(Primitive, values)
+        return _primitive(values)
 
 
 def _field_value(ctx: _Context, name: str, value: object, span: Span) -> object:
@@ -493,7 +509,7 @@ def _model(lalr_loop: Callable[[str], object], text: str, path: str) -> TaskFile
     """The model of ``text`` parsed by ``lalr_loop``: :class:`_FastLALR`'s or Lark's own (same result)."""
     _CONTEXT.reset(path, text)
     statements = lalr_loop(text)
-    return _built(TaskFile, {"span": Span(path=path), "path": path, "statements": tuple(statements),
+    return _task_file({"span": Span(path=path), "path": path, "statements": tuple(statements),
                              "comments": tuple(_CONTEXT.comments)})
 
 
