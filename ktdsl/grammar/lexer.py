@@ -156,14 +156,15 @@ _NUMBER_START = frozenset("-0123456789")
 
 
 def line_tokens(
-    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None
+    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None, end=None
 ) -> Iterator[Token]:
     """The tokens :func:`tokens` makes of ``text``, from one ``findall`` per line (half its cost).
 
     A token has its kind, value, line and column only, which is all the parser's callbacks read.
     Wherever the parser state must split a candidate or join it with the next (``dmp(`` where only
     ``dmp`` fits, ``gripper(open)``, ``true.false``), the rest of the line goes through
-    :func:`tokens`, which therefore decides every case the same way.
+    :func:`tokens`, which therefore decides every case the same way. ``end``, if given, is the
+    last token (the parser's end of input).
     """
     state_stack = parser_state.state_stack
     unread = unread or {}
@@ -239,3 +240,5 @@ def line_tokens(
         yield from tokens(text, states, parser_state, on_comment, unread,
                           (line_start + column - 1, line_start + len(line), number, line_start))
         line_start += len(line) + 1
+    if end is not None:
+        yield end

@@ -380,7 +380,7 @@ class _FastLALR:
     find each callback, and calls a wrapper to pass a single child up through ``?rule`` levels. Here
     the table is flattened once into ``{symbol: next state}`` for shifts and gotos and
     ``{symbol: (size, rule name, callback, pick)}`` for reductions (see :func:`_reduction`), and a
-    single-child ``?rule`` reduction only changes state. Callbacks, lexer and order of reductions are
+    single-child ``?rule`` reduction, ``{symbol: rule name}``, only changes state. Callbacks, lexer and order of reductions are
     Lark's, so the result is the same; on a syntax error the input goes through Lark's own loop,
     whose error carries the parser state that the messages of :mod:`ktdsl.grammar.syntax_errors`
     are matched on.
@@ -408,7 +408,8 @@ class _FastLALR:
                     flat[str(symbol)] = arg
                 else:
                     callback, pick = _reduction(parser.callbacks[arg], arg)
-                    flat[str(symbol)] = (len(arg.expansion), str(arg.origin.name), callback, pick)
+                    origin = str(arg.origin.name)
+                    flat[str(symbol)] = origin if callback is None else (len(arg.expansion), origin, callback, pick)
             self.table[state] = flat
 
     def parse(self, text: str) -> object:
@@ -416,30 +417,34 @@ class _FastLALR:
         table, end_state = self.table, self.end_state
         self.state_stack = state_stack = [self.start_state]
         value_stack: list[object] = []
+        push_state, push_value = state_stack.append, value_stack.append
         try:
-            for token in chain(line_tokens(text, table, self, self.on_comment, self.unread), (_END,)):
+            for token in line_tokens(text, table, self, self.on_comment, self.unread, _END):
                 kind = token.type
                 while True:
                     action = table[state_stack[-1]][kind]
                     if action.__class__ is int:
-                        state_stack.append(action)
-                        value_stack.append(token)
+                        push_state(action)
+                        push_value(token)
                         break
-                    size, origin, callback, pick = action
-                    if callback is None:
+                    if action.__class__ is str:
+                        # A ``?rule`` passing its single child up: only the state changes.
                         del state_stack[-1]
-                    elif size:
+                        push_state(table[state_stack[-1]][action])
+                        continue
+                    size, origin, callback, pick = action
+                    if size:
                         children = value_stack[-size:]
                         del state_stack[-size:]
                         del value_stack[-size:]
-                        value_stack.append(callback(pick(children) if pick else children))
+                        push_value(callback(pick(children) if pick else children))
                     else:
-                        value_stack.append(callback([]))
+                        push_value(callback([]))
                     goto = table[state_stack[-1]][origin]
                     # Only the end of the input reduces to the start rule, whose goto is the end state.
                     if goto == end_state:
                         return value_stack[-1]
-                    state_stack.append(goto)
+                    push_state(goto)
         except (KeyError, UnexpectedCharacters):
             pass
         raise _NotParsed
