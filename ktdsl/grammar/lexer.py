@@ -175,7 +175,8 @@ def line_tokens(
     for number, line in enumerate(text.split("\n"), 1):
         column = 1
         for space, value in candidates(line):
-            column += len(space)
+            if space:
+                column += len(space)
             token = shared.get(value)
             if token is not None:
                 yield token
@@ -231,7 +232,10 @@ def line_tokens(
                 else:
                     break
             token = new_str(Token, value)
-            token.type, token.value, token.line, token.column = kind, value, number, column
+            token.type = kind
+            token.value = value
+            token.line = number
+            token.column = column
             yield token
             column += len(value)
         else:
