@@ -411,6 +411,27 @@ class _FastLALR:
                     origin = str(arg.origin.name)
                     flat[str(symbol)] = origin if callback is None else (len(arg.expansion), origin, callback, pick)
             self.table[state] = flat
+        self._fold_single_child_reductions({str(rule.origin.name) for rule in parser.callbacks})
+
+    def _fold_single_child_reductions(self, rules: set[str]) -> None:
+        """Turns each goto into ``{lookahead: state}``, the state reached once the lookahead has
+        reduced every ``?rule`` that passes its single child up (``cond: conj``, ``conj: neg``,
+        ``statement: schema``): those reductions change only the state, which is known here."""
+        table = {state: dict(flat) for state, flat in self.table.items()}
+
+        def settled(state: int, symbol: str, lookahead: str) -> int:
+            target = table[state][symbol]
+            action = table[target].get(lookahead)
+            while action.__class__ is str:
+                target = table[state][action]
+                action = table[target].get(lookahead)
+            return target
+
+        for state, flat in self.table.items():
+            for symbol, target in table[state].items():
+                if symbol in rules:
+                    lookaheads = table[target] if target != self.end_state else {"$END": None}
+                    flat[symbol] = {lookahead: settled(state, symbol, lookahead) for lookahead in lookaheads}
 
     def parse(self, text: str) -> object:
         """The value of the start rule; :class:`_NotParsed` where Lark's loop would raise an error."""
@@ -430,7 +451,7 @@ class _FastLALR:
                     if action.__class__ is str:
                         # A ``?rule`` passing its single child up: only the state changes.
                         del state_stack[-1]
-                        push_state(table[state_stack[-1]][action])
+                        push_state(table[state_stack[-1]][action][kind])
                         continue
                     size, origin, callback, pick = action
                     if size:
@@ -440,7 +461,7 @@ class _FastLALR:
                         push_value(callback(pick(children) if pick else children))
                     else:
                         push_value(callback([]))
-                    goto = table[state_stack[-1]][origin]
+                    goto = table[state_stack[-1]][origin][kind]
                     # Only the end of the input reduces to the start rule, whose goto is the end state.
                     if goto == end_state:
                         return value_stack[-1]
