@@ -131,9 +131,9 @@ def tokens(
         yield token
 
 
-_NAME = "[A-Za-z0-9_]*"
+_NAME = "[A-Za-z0-9_]*+"
 _CANDIDATE = re.compile(
-    r"""([ \t\f\r]*)
+    r"""([ \t\f\r]*+)
     ( ->|>=|[()\[\],.&|~:=]
     | (?:{keywords})(?![A-Za-z0-9_])
     | [a-z]{name}\(

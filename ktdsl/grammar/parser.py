@@ -8,7 +8,6 @@ import threading
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from functools import partial
-from itertools import chain
 from operator import itemgetter
 from pathlib import Path
 
@@ -378,12 +377,14 @@ class _FastLALR:
 
     Lark's ``feed_token`` costs a method call per token, hashes grammar ``Rule`` objects in Python to
     find each callback, and calls a wrapper to pass a single child up through ``?rule`` levels. Here
-    the table is flattened once into ``{symbol: next state}`` for shifts and gotos and
-    ``{symbol: (size, rule name, callback, pick)}`` for reductions (see :func:`_reduction`), and a
-    single-child ``?rule`` reduction, ``{symbol: rule name}``, only changes state. Callbacks, lexer and order of reductions are
-    Lark's, so the result is the same; on a syntax error the input goes through Lark's own loop,
-    whose error carries the parser state that the messages of :mod:`ktdsl.grammar.syntax_errors`
-    are matched on.
+    the table is flattened once into ``{terminal: next state}`` for shifts, ``{rule name:
+    {lookahead: next state}}`` for gotos and ``{terminal: (size, rule name, callback, pick)}`` for
+    reductions (see :func:`_reduction`). A
+    single-child ``?rule`` reduction, ``{symbol: rule name}``, only changes state, and where the
+    lookahead triggers it right after a goto, the goto already leads to its state. Callbacks, lexer
+    and order of reductions are Lark's, so the result is the same; on a syntax error the input goes
+    through Lark's own loop, whose error carries the parser state that the messages of
+    :mod:`ktdsl.grammar.syntax_errors` are matched on.
     """
 
     def __init__(self, lark: Lark) -> None:
@@ -487,8 +488,12 @@ def _reduction(callback, rule) -> tuple[object, object]:
     inlined = rule.origin.name.startswith("_")
     if isinstance(callback, ChildFilterLALR_NoPlaceholders):
         builder = _same if inlined else callback.node_builder
-        if any(expand for _, expand in callback.to_include):
-            return builder, partial(_kept_children, tuple(callback.to_include))
+        to_include = tuple(callback.to_include)
+        if len(to_include) == 2 and to_include[0] == (0, True) and not to_include[1][1]:
+            # A left-recursive repetition, `items: items "," item`.
+            return builder, partial(_appended, to_include[1][0])
+        if any(expand for _, expand in to_include):
+            return builder, partial(_kept_children, to_include)
         kept = [index for index, _ in callback.to_include]
         return builder, itemgetter(slice(kept[0], kept[0] + 1)) if len(kept) == 1 else itemgetter(*kept)
     return (_same if inlined else callback), None
@@ -496,6 +501,13 @@ def _reduction(callback, rule) -> tuple[object, object]:
 
 def _same(children: list) -> list:
     return children
+
+
+def _appended(index: int, children: list) -> list:
+    """``_kept_children`` for a left-recursive repetition: its list, with the child at ``index``."""
+    kept = children[0]
+    kept.append(children[index])
+    return kept
 
 
 def _kept_children(to_include: tuple[tuple[int, bool], ...], children: list) -> list:
