@@ -207,7 +207,8 @@ class _ToModel(Transformer):
             name, attribute = first.value.split(".")
         else:
             name, attribute = first.value, items[1].value
-        if name[0].isupper() or name[0] == "_":
+        # A variable starts with a capital or `_`, both before `a` (the grammar's names are ASCII).
+        if name < "a":
             subject = _var({"span": span, "kind": "var", "name": name})
         else:
             subject = _atom({"span": span, "kind": "atom", "name": name})
@@ -456,10 +457,10 @@ class _FastLALR:
                         continue
                     size, origin, callback, pick = action
                     if size:
-                        children = value_stack[-size:]
+                        value = callback(pick(value_stack) if pick else value_stack[-size:])
                         del state_stack[-size:]
                         del value_stack[-size:]
-                        push_value(callback(pick(children) if pick else children))
+                        push_value(value)
                     else:
                         push_value(callback([]))
                     goto = table[state_stack[-1]][origin][kind]
@@ -476,41 +477,44 @@ _END = Token("$END", "")
 
 
 def _reduction(callback, rule) -> tuple[object, object]:
-    """``(callback, pick)`` for one rule: ``callback(pick(children))`` is what Lark's callback returns.
+    """``(callback, pick)`` for one rule: ``callback(pick(value_stack))`` is what Lark's callback
+    returns for the rule's children, the top ``size`` values of the stack (``pick`` None: all of them).
 
     A ``?rule`` that passes its single child up is ``(None, None)``. Lark's child filter, which drops
-    the tokens no callback reads (``','``, ``')'``), is an ``itemgetter`` when it inlines no ``_rule``
-    (a slice for one child, so that the callback still gets a list). A ``_rule``'s value (Lark's
-    repetitions, ``child ("," child)*``) is the list of its children rather than Lark's tree of them.
+    the tokens no callback reads (``','``, ``')'``), is an ``itemgetter`` of the stack when it inlines
+    no ``_rule`` (a slice for one child, so that the callback still gets a list). A ``_rule``'s value
+    (Lark's repetitions, ``child ("," child)*``) is the list of its children rather than Lark's tree.
     """
     if isinstance(callback, ExpandSingleChild) and len(rule.expansion) == 1:
         return None, None
     inlined = rule.origin.name.startswith("_")
-    if isinstance(callback, ChildFilterLALR_NoPlaceholders):
-        builder = _same if inlined else callback.node_builder
-        to_include = tuple(callback.to_include)
-        if len(to_include) == 2 and to_include[0] == (0, True) and not to_include[1][1]:
-            # A left-recursive repetition, `items: items "," item`.
-            return builder, partial(_appended, to_include[1][0])
-        if any(expand for _, expand in to_include):
-            return builder, partial(_kept_children, to_include)
-        kept = [index for index, _ in callback.to_include]
-        return builder, itemgetter(slice(kept[0], kept[0] + 1)) if len(kept) == 1 else itemgetter(*kept)
-    return (_same if inlined else callback), None
+    if not isinstance(callback, ChildFilterLALR_NoPlaceholders):
+        return (_same if inlined else callback), None
+    builder = _same if inlined else callback.node_builder
+    # Indices from the top of the stack, where the rule's children are.
+    to_include = tuple((index - len(rule.expansion), expand) for index, expand in callback.to_include)
+    first, first_expands = to_include[0]
+    if len(to_include) == 2 and first_expands and first == -len(rule.expansion) and not to_include[1][1]:
+        # A left-recursive repetition, `items: items "," item`.
+        return builder, partial(_appended, first, to_include[1][0])
+    if any(expand for _, expand in to_include):
+        return builder, partial(_kept_children, to_include)
+    kept = [index for index, _ in to_include]
+    return builder, itemgetter(slice(first, first + 1 or None)) if len(kept) == 1 else itemgetter(*kept)
 
 
 def _same(children: list) -> list:
     return children
 
 
-def _appended(index: int, children: list) -> list:
+def _appended(first: int, index: int, stack: list) -> list:
     """``_kept_children`` for a left-recursive repetition: its list, with the child at ``index``."""
-    kept = children[0]
-    kept.append(children[index])
+    kept = stack[first]
+    kept.append(stack[index])
     return kept
 
 
-def _kept_children(to_include: tuple[tuple[int, bool], ...], children: list) -> list:
+def _kept_children(to_include: tuple[tuple[int, bool], ...], stack: list) -> list:
     """Lark's child filter for a rule that inlines ``_rule``s, whose values are lists here.
 
     As in Lark, a left-recursive repetition extends its first child's list in place (LALR never
@@ -519,11 +523,11 @@ def _kept_children(to_include: tuple[tuple[int, bool], ...], children: list) -> 
     kept: list = []
     for index, expand in to_include:
         if not expand:
-            kept.append(children[index])
+            kept.append(stack[index])
         elif kept:
-            kept += children[index]
+            kept += stack[index]
         else:
-            kept = children[index]
+            kept = stack[index]
     return kept
 
 
