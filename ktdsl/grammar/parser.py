@@ -18,33 +18,9 @@ from lark.parsers.lalr_analysis import Shift
 from pydantic import BaseModel
 
 from ktdsl.errors import KtSemanticError, KtSyntaxError, SourceLocation
+from ktdsl.grammar import model
 from ktdsl.grammar.lexer import KtLexer, line_tokens
-from ktdsl.grammar.model import (
-    And,
-    Atom,
-    Child,
-    Comment,
-    Compound,
-    Const,
-    Effect,
-    Expect,
-    HumanTask,
-    Include,
-    Not,
-    OpenTask,
-    Or,
-    Param,
-    Primitive,
-    Robot,
-    Rule,
-    Scene,
-    Schema,
-    Span,
-    StateVar,
-    TaskDecl,
-    TaskFile,
-    Var,
-)
+from ktdsl.grammar.model import Span, TaskFile
 from ktdsl.grammar.syntax_errors import describe_syntax_error
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
@@ -62,7 +38,7 @@ class _Context:
     def __init__(self) -> None:
         self.path = "<string>"
         self.text = ""
-        self.comments: list[Comment] = []
+        self.comments: list[model.Comment] = []
 
     def reset(self, path: str, text: str) -> None:
         self.path = path
@@ -110,23 +86,25 @@ _set_dict, _set_fields_set, _set_extra, _set_private = (
 )
 
 
-def _builder(model: type[BaseModel], leaves_out: bool = False) -> Callable[[dict[str, object]], BaseModel]:
-    """``model.model_validate`` for fields that are valid by construction: the node pydantic would
-    build, without validating it again (which would double the cost of the node).
+def _builder(node_class: type[BaseModel], leaves_out: bool = False) -> Callable[[dict[str, object]], BaseModel]:
+    """``node_class.model_validate`` for fields that are valid by construction: the node pydantic
+    would build, without validating it again (which would double the cost of the node).
 
     The callbacks convert the grammar's tokens to the fields' types and nest nodes built here, so
     validating only costs time. As pydantic stores a validated node, the fields come in the model's
     field order (span first), and every field is given and set; with ``leaves_out``, the source may
-    leave fields out, which take their defaults and are not set. ``builder.model`` names the model:
-    tests/grammar/parsing/test_built_models.py swaps every builder for ``model.model_validate`` and
+    leave fields out, which take their defaults and are not set. ``builder.model`` is the class:
+    tests/grammar/parsing/test_built_models.py swaps every builder for its ``model_validate`` and
     checks that each bundled and corpus file gives the same nodes.
     """
-    names = tuple(model.model_fields)
+    names = tuple(node_class.model_fields)
     every_field = set(names)
-    defaults = {name: field.get_default(call_default_factory=True) for name, field in model.model_fields.items()}
+    defaults = {
+        name: field.get_default(call_default_factory=True) for name, field in node_class.model_fields.items()
+    }
 
     def build(fields: dict[str, object]) -> BaseModel:
-        node = _new_node(model)
+        node = _new_node(node_class)
         _set_dict(node, fields)
         _set_fields_set(node, every_field.copy())
         _set_extra(node, None)
@@ -139,18 +117,20 @@ def _builder(model: type[BaseModel], leaves_out: bool = False) -> Callable[[dict
         return node
 
     builder = build_with_defaults if leaves_out else build
-    builder.model = model  # type: ignore[attr-defined]
+    builder.model = node_class  # type: ignore[attr-defined]
     return builder
 
 
 _atom, _var, _compound, _const, _state_var, _not, _and, _or = map(
-    _builder, (Atom, Var, Compound, Const, StateVar, Not, And, Or)
+    _builder, (model.Atom, model.Var, model.Compound, model.Const, model.StateVar, model.Not, model.And, model.Or)
 )
 _include, _scene, _robot, _param, _task, _child, _schema, _open_task, _human_task, _expect, _rule = map(
-    _builder, (Include, Scene, Robot, Param, TaskDecl, Child, Schema, OpenTask, HumanTask, Expect, Rule)
+    _builder,
+    (model.Include, model.Scene, model.Robot, model.Param, model.TaskDecl, model.Child, model.Schema, model.OpenTask,
+     model.HumanTask, model.Expect, model.Rule),
 )
-_comment, _task_file = _builder(Comment), _builder(TaskFile)
-_effect, _primitive = _builder(Effect, leaves_out=True), _builder(Primitive, leaves_out=True)
+_comment, _task_file = _builder(model.Comment), _builder(TaskFile)
+_effect, _primitive = _builder(model.Effect, leaves_out=True), _builder(model.Primitive, leaves_out=True)
 
 
 class _ToModel(Transformer):
@@ -290,8 +270,8 @@ class _ToModel(Transformer):
     def rule(self, items):
         body = items[1:-1]
         # Effects follow the event and the guards.
-        terms = tuple(item for item in body if item.__class__ is not Effect)
-        effects = tuple(item for item in body if item.__class__ is Effect)
+        terms = tuple(item for item in body if item.__class__ is not model.Effect)
+        effects = tuple(item for item in body if item.__class__ is model.Effect)
         return _rule({"span": self._statement_span(items[0], items[-1]), "kind": "rule", "event": terms[0],
                              "guards": terms[1:], "effects": effects})
 
