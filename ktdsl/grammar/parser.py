@@ -136,7 +136,7 @@ _effect, _primitive = _builder(model.Effect, leaves_out=True), _builder(model.Pr
 class _ToModel(Transformer):
     """Builds the model bottom-up while the LALR parser reduces (inlined into Lark for speed).
 
-    Each callback gives :func:`_built` a node's fields, already valid (see there). Positions come
+    Each callback gives a builder (:func:`_builder`) a node's fields, already valid. Positions come
     from the tokens the grammar keeps on purpose: a statement's keyword and final ``.``, a child's
     ``(``, a negation's ``~``. Every token lies on one line, so a token's span ends on its own line.
     """
@@ -156,14 +156,14 @@ class _ToModel(Transformer):
     def atom(self, items):
         token = items[0]
         line = token.line
-        return _atom({"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "atom",
-                             "name": token.value})
+        span = _new_span((self.ctx.path, line, token.column, line))
+        return _atom({"span": span, "kind": "atom", "name": token.value})
 
     def var(self, items):
         token = items[0]
         line = token.line
-        return _var({"span": _new_span((self.ctx.path, line, token.column, line)), "kind": "var",
-                            "name": token.value})
+        span = _new_span((self.ctx.path, line, token.column, line))
+        return _var({"span": span, "kind": "var", "name": token.value})
 
     def compound(self, items):
         functor = items[0]
@@ -206,15 +206,15 @@ class _ToModel(Transformer):
     # Statements.
     def include(self, items):
         return _include({"span": self._statement_span(items[0], items[-1]), "kind": "include",
-                                "path": _unquote(items[1])})
+                         "path": _unquote(items[1])})
 
     def scene(self, items):
         return _scene({"span": self._statement_span(items[0], items[-1]), "kind": "scene",
-                              "path": _unquote(items[1])})
+                       "path": _unquote(items[1])})
 
     def robot(self, items):
         return _robot({"span": self._statement_span(items[0], items[-1]), "kind": "robot",
-                              "name": _unquote(items[1])})
+                       "name": _unquote(items[1])})
 
     def number(self, items):
         return _number(items[0])
@@ -230,33 +230,32 @@ class _ToModel(Transformer):
 
     def param(self, items):
         return _param({"span": self._statement_span(items[0], items[-1]), "kind": "param",
-                              "name": str(items[1]), "value": items[2]})
+                       "name": str(items[1]), "value": items[2]})
 
     def task(self, items):
-        return _task({"span": self._statement_span(items[0], items[-1]), "kind": "task",
-                                 "root": items[1]})
+        return _task({"span": self._statement_span(items[0], items[-1]), "kind": "task", "root": items[1]})
 
     def child(self, items):
         weight = float(items[3]) if len(items) == 4 else 1.0
         return _child({"span": self.ctx.token_span(items[0]), "behavior": items[1], "releaser": items[2],
-                              "weight": weight})
+                       "weight": weight})
 
     def schema(self, items):
         return _schema({"span": self._statement_span(items[0], items[-1]), "kind": "schema",
-                               "head": items[1], "children": tuple(items[2:-2]), "post": items[-2]})
+                        "head": items[1], "children": tuple(items[2:-2]), "post": items[-2]})
 
     def open_task(self, items):
         return _open_task({"span": self._statement_span(items[0], items[-1]), "kind": "open",
-                                 "head": items[1], "post": items[2]})
+                           "head": items[1], "post": items[2]})
 
     def human_task(self, items):
         return _human_task({"span": self._statement_span(items[0], items[-1]), "kind": "human",
-                                  "head": items[1], "post": items[2]})
+                            "head": items[1], "post": items[2]})
 
     def expect(self, items):
         at_least = float(items[2]) if len(items) == 4 else None
         return _expect({"span": self._statement_span(items[0], items[-1]), "kind": "expect",
-                               "judge": items[1], "at_least": at_least})
+                        "judge": items[1], "at_least": at_least})
 
     def set_effect(self, items):
         return _effect({"span": items[0].span, "action": "set", "var": items[0]})
@@ -273,7 +272,7 @@ class _ToModel(Transformer):
         terms = tuple(item for item in body if item.__class__ is not model.Effect)
         effects = tuple(item for item in body if item.__class__ is model.Effect)
         return _rule({"span": self._statement_span(items[0], items[-1]), "kind": "rule", "event": terms[0],
-                             "guards": terms[1:], "effects": effects})
+                      "guards": terms[1:], "effects": effects})
 
     # Primitives: a field is (name token, value) until the primitive checks it.
     def field_atom(self, items):
@@ -532,7 +531,7 @@ def _model(lalr_loop: Callable[[str], object], text: str, path: str) -> TaskFile
     _CONTEXT.reset(path, text)
     statements = lalr_loop(text)
     return _task_file({"span": Span(path=path), "path": path, "statements": tuple(statements),
-                             "comments": tuple(_CONTEXT.comments)})
+                       "comments": tuple(_CONTEXT.comments)})
 
 
 @contextmanager
