@@ -358,7 +358,7 @@ class _FastLALR:
     Lark's ``feed_token`` costs a method call per token, hashes grammar ``Rule`` objects in Python to
     find each callback, and calls a wrapper to pass a single child up through ``?rule`` levels. Here
     the table is flattened once into ``{terminal: next state}`` for shifts, ``{rule name:
-    {lookahead: next state}}`` for gotos and ``{terminal: (size, rule name, callback, pick)}`` for
+    {lookahead: next state}}`` for gotos and ``{terminal: (depth, rule name, callback, pick)}`` for
     reductions (see :func:`_reduction`). A
     single-child ``?rule`` reduction, ``{symbol: rule name}``, only changes state, and where the
     lookahead triggers it right after a goto, the goto already leads to its state. Callbacks, lexer
@@ -390,7 +390,8 @@ class _FastLALR:
                 else:
                     callback, pick = _reduction(parser.callbacks[arg], arg)
                     origin = str(arg.origin.name)
-                    flat[str(symbol)] = origin if callback is None else (len(arg.expansion), origin, callback, pick)
+                    depth = 2 * len(arg.expansion)
+                    flat[str(symbol)] = origin if callback is None else (depth, origin, callback, pick)
             self.table[state] = flat
         self._fold_single_child_reductions({str(rule.origin.name) for rule in parser.callbacks})
 
@@ -415,38 +416,39 @@ class _FastLALR:
                     flat[symbol] = {lookahead: settled(state, symbol, lookahead) for lookahead in lookaheads}
 
     def parse(self, text: str) -> object:
-        """The value of the start rule; :class:`_NotParsed` where Lark's loop would raise an error."""
+        """The value of the start rule; :class:`_NotParsed` where Lark's loop would raise an error.
+
+        One stack holds the states and, between them, the values: ``[state, value, state, ...]``,
+        so that a reduction drops its children and their states at once.
+        """
         table, end_state = self.table, self.end_state
-        self.state_stack = state_stack = [self.start_state]
-        value_stack: list[object] = []
-        push_state, push_value = state_stack.append, value_stack.append
+        self.state_stack = stack = [self.start_state]
+        push = stack.append
         try:
             for token in line_tokens(text, table, self, self.on_comment, self.unread, _END):
                 kind = token.type
                 while True:
-                    action = table[state_stack[-1]][kind]
+                    action = table[stack[-1]][kind]
                     if action.__class__ is int:
-                        push_state(action)
-                        push_value(token)
+                        push(token)
+                        push(action)
                         break
                     if action.__class__ is str:
                         # A ``?rule`` passing its single child up: only the state changes.
-                        del state_stack[-1]
-                        push_state(table[state_stack[-1]][action][kind])
+                        stack[-1] = table[stack[-3]][action][kind]
                         continue
-                    size, origin, callback, pick = action
-                    if size:
-                        value = callback(pick(value_stack) if pick else value_stack[-size:])
-                        del state_stack[-size:]
-                        del value_stack[-size:]
-                        push_value(value)
+                    depth, origin, callback, pick = action
+                    if depth:
+                        value = callback(pick(stack) if pick else stack[-depth::2])
+                        del stack[-depth:]
                     else:
-                        push_value(callback([]))
-                    goto = table[state_stack[-1]][origin][kind]
+                        value = callback([])
+                    goto = table[stack[-1]][origin][kind]
                     # Only the end of the input reduces to the start rule, whose goto is the end state.
                     if goto == end_state:
-                        return value_stack[-1]
-                    push_state(goto)
+                        return value
+                    push(value)
+                    push(goto)
         except (KeyError, UnexpectedCharacters):
             pass
         raise _NotParsed
@@ -456,8 +458,8 @@ _END = Token("$END", "")
 
 
 def _reduction(callback, rule) -> tuple[object, object]:
-    """``(callback, pick)`` for one rule: ``callback(pick(value_stack))`` is what Lark's callback
-    returns for the rule's children, the top ``size`` values of the stack (``pick`` None: all of them).
+    """``(callback, pick)`` for one rule: ``callback(pick(stack))`` is what Lark's callback returns
+    for the rule's children, the values at the top of the parser's stack (``pick`` None: all of them).
 
     A ``?rule`` that passes its single child up is ``(None, None)``. Lark's child filter, which drops
     the tokens no callback reads (``','``, ``')'``), is an ``itemgetter`` of the stack when it inlines
@@ -470,10 +472,10 @@ def _reduction(callback, rule) -> tuple[object, object]:
     if not isinstance(callback, ChildFilterLALR_NoPlaceholders):
         return (_same if inlined else callback), None
     builder = _same if inlined else callback.node_builder
-    # Indices from the top of the stack, where the rule's children are.
-    to_include = tuple((index - len(rule.expansion), expand) for index, expand in callback.to_include)
+    # Where the rule's children are on the parser's stack, counted from its top state.
+    to_include = tuple((2 * (index - len(rule.expansion)), expand) for index, expand in callback.to_include)
     first, first_expands = to_include[0]
-    if len(to_include) == 2 and first_expands and first == -len(rule.expansion) and not to_include[1][1]:
+    if len(to_include) == 2 and first_expands and first == -2 * len(rule.expansion) and not to_include[1][1]:
         # A left-recursive repetition, `items: items "," item`.
         return builder, partial(_appended, first, to_include[1][0])
     if any(expand for _, expand in to_include):
