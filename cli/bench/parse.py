@@ -73,7 +73,7 @@ def bench_parse(
                                "ratio_cpu_min": ratio}, indent=2))
         return
     typer.echo(f"schemas: {schemas}  bytes: {len(text)}  repeats: {repeat}  (CPU time of this process)")
-    labels = {"ktdsl": "ktdsl, validated model", "lark": "Lark alone, parse tree"}
+    labels = {"ktdsl": "ktdsl, model", "lark": "Lark alone, parse tree"}
     for name, figure in figures.items():
         typer.echo(
             f"{labels[name]:<24} cpu min {figure['cpu_min_s']:.3f} s  median {figure['cpu_median_s']:.3f} s"
