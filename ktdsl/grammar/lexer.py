@@ -1,9 +1,10 @@
-"""The tokenizer Lark's LALR parser reads from: one compiled regular expression, keywords by context.
+"""The tokenizer Lark's LALR parser reads from: compiled regular expressions, keywords by context.
 
 Lark's own contextual lexer spends about half of a large parse building tokens; this one does the
-same job (same terminal names as ``grammar.lark``) in one ``re`` scan. A keyword such as ``open``
-is a keyword only where the parser state accepts it and not an atom, so ``gripper(open)`` is the
-atom ``open`` while ``open take(Obj) -> ...`` starts an open task.
+same job (same terminal names as ``grammar.lark``) with one ``re`` match per token
+(:func:`tokens`, for Lark's loop) or one ``findall`` per line (:func:`line_tokens`, for the parser's
+fast loop). A keyword such as ``open`` is a keyword only where the parser state accepts it and not
+an atom, so ``gripper(open)`` is the atom ``open`` while ``open take(Obj) -> ...`` starts an open task.
 """
 
 from __future__ import annotations
@@ -161,10 +162,10 @@ def line_tokens(
     """The tokens :func:`tokens` makes of ``text``, from one ``findall`` per line (half its cost).
 
     A token has its kind, value, line and column only, which is all the parser's callbacks read.
-    Wherever the parser state must split a candidate or join it with the next (``dmp(`` where only
-    ``dmp`` fits, ``gripper(open)``, ``true.false``), the rest of the line goes through
-    :func:`tokens`, which therefore decides every case the same way. ``end``, if given, is the
-    last token (the parser's end of input).
+    Where the parser takes an atom but not ``take(``, ``dmp(`` is ``dmp`` and ``(``; wherever else the
+    state must split a candidate or join it with the next (``gripper(open)``, ``true.false``), the
+    rest of the line goes through :func:`tokens`, so every case is decided by the same rule. ``end``,
+    if given, is the last token (the parser's end of input).
     """
     state_stack = parser_state.state_stack
     unread = unread or {}
