@@ -62,3 +62,21 @@ def test_the_bench_text_parses_the_same_in_both_loops():
 @given(text=mutants(sorted(SOURCES.values())))
 def test_mutated_files_parse_the_same_or_are_refused_by_both(text):
     _assert_same(text)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "on schema(task), near(on): true.false, ~open.done.\n",  # keywords as atoms, joined with ( and .
+        "task t.schema(a, [], true).\n",  # `t.schema` where no state variable fits
+        "primitive p(x) = dmp(frame: water, duration: 2, start: [0, 0, 0, 1, 0, 0, 0], weights: [[1.5, -2e-3]]).\n",
+        'include "a\\"b.kt". % a comment\n  % another\r\nscene "s.xml".\n',
+        "open take (Obj , cup) -> Obj . taken & hand .free | ~(x.y).\nexpect poured(water, cup) >= 0.8.\n",
+        "on start: assign(pour(water)). param proximity_radius = 0.12. param name = \"x\". param on = true.\n",
+    ],
+)
+def test_the_fast_loop_parses_what_its_tokenizer_hands_over(text):
+    with parser._LOCK:
+        fast = _outcome(parser._FAST.parse, text)
+        assert fast[0] != "refused"
+        assert fast == _outcome(parser._PARSER.parse, text)
