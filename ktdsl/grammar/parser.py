@@ -422,20 +422,23 @@ class _FastLALR:
         so that a reduction drops its children and their states at once.
         """
         table, end_state = self.table, self.end_state
-        self.state_stack = stack = [self.start_state]
+        # ``state`` is the top of the stack, which the tokenizer also reads.
+        state = self.start_state
+        self.state_stack = stack = [state]
         push = stack.append
         try:
             for token in line_tokens(text, table, self, self.on_comment, self.unread, _END):
                 kind = token.type
                 while True:
-                    action = table[stack[-1]][kind]
+                    action = table[state][kind]
                     if action.__class__ is int:
                         push(token)
                         push(action)
+                        state = action
                         break
                     if action.__class__ is str:
                         # A ``?rule`` passing its single child up: only the state changes.
-                        stack[-1] = table[stack[-3]][action][kind]
+                        state = stack[-1] = table[stack[-3]][action][kind]
                         continue
                     depth, origin, callback, pick = action
                     if depth:
@@ -443,12 +446,12 @@ class _FastLALR:
                         del stack[-depth:]
                     else:
                         value = callback([])
-                    goto = table[stack[-1]][origin][kind]
+                    state = table[stack[-1]][origin][kind]
                     # Only the end of the input reduces to the start rule, whose goto is the end state.
-                    if goto == end_state:
+                    if state == end_state:
                         return value
                     push(value)
-                    push(goto)
+                    push(state)
         except (KeyError, UnexpectedCharacters):
             pass
         raise _NotParsed
