@@ -359,11 +359,11 @@ class _FastLALR:
     find each callback, and calls a wrapper to pass a single child up through ``?rule`` levels. Here
     the table is flattened once into ``{terminal: next state}`` for shifts, ``{rule name:
     {lookahead: next state}}`` for gotos and ``{terminal: (depth, rule name, callback, pick)}`` for
-    reductions (see :func:`_reduction`). A
-    single-child ``?rule`` reduction, ``{symbol: rule name}``, only changes state, and where the
-    lookahead triggers it right after a goto, the goto already leads to its state. Callbacks, lexer
-    and order of reductions are Lark's, so the result is the same; on a syntax error the input goes
-    through Lark's own loop, whose error carries the parser state that the messages of
+    reductions (see :func:`_reduction`; the depth counts states and values). A single-child
+    ``?rule`` reduction, ``{terminal: rule name}``, only changes state, and where the lookahead
+    triggers it right after a goto, the goto already leads to its state. Callbacks, lexer and order
+    of reductions are Lark's, so the result is the same; on a syntax error the input goes through
+    Lark's own loop, whose error carries the parser state that the messages of
     :mod:`ktdsl.grammar.syntax_errors` are matched on.
     """
 
