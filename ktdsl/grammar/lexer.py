@@ -1,9 +1,10 @@
-"""The tokenizer Lark's LALR parser reads from: one compiled regular expression, keywords by context.
+"""The tokenizer Lark's LALR parser reads from: compiled regular expressions, keywords by context.
 
 Lark's own contextual lexer spends about half of a large parse building tokens; this one does the
-same job (same terminal names as ``grammar.lark``) in one ``re`` scan. A keyword such as ``open``
-is a keyword only where the parser state accepts it and not an atom, so ``gripper(open)`` is the
-atom ``open`` while ``open take(Obj) -> ...`` starts an open task.
+same job (same terminal names as ``grammar.lark``) with one ``re`` match per token
+(:func:`tokens`, for Lark's loop) or one ``findall`` per line (:func:`line_tokens`, for the parser's
+fast loop). A keyword such as ``open`` is a keyword only where the parser state accepts it and not
+an atom, so ``gripper(open)`` is the atom ``open`` while ``open take(Obj) -> ...`` starts an open task.
 """
 
 from __future__ import annotations
@@ -57,21 +58,23 @@ class KtLexer(Lexer):
 
 
 def tokens(
-    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None
+    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None,
+    start: tuple[int, int, int, int] | None = None,
 ) -> Iterator[Token]:
     """The tokens of ``text``. ``states`` maps a parser state to what it accepts, and
     ``parser_state.state_stack[-1]`` is the parser's state whenever the next token is read.
 
     A punctuation kind in ``unread`` is yielded as the token given there, with no position: for a
     parse that nothing reads these tokens from (Lark's tree builder drops them) and that goes back
-    to the positioned tokens when it meets an error.
+    to the positioned tokens when it meets an error. ``start`` is ``(position, end, line, line
+    start)`` to tokenize only ``text[position:end]``, which lies on that line.
     """
     state_stack = parser_state.state_stack
     unread = unread or {}
-    line, line_start, position, end = 1, 0, 0, len(text)
+    position, end, line, line_start = start or (0, len(text), 1, 0)
     match, count_newlines, find_newline, new_str = _TOKEN.match, text.count, text.rfind, _new_str
     while position < end:
-        found = match(text, position)
+        found = match(text, position, end)
         if found is None:
             # Only whitespace can precede a character no token starts with.
             stop = end - len(text[position:].lstrip(" \t\f\r\n"))
@@ -127,3 +130,120 @@ def tokens(
             on_comment(token)
             continue
         yield token
+
+
+_NAME = "[A-Za-z0-9_]*+"
+_CANDIDATE = re.compile(
+    r"""([ \t\f\r]*+)
+    ( ->|>=|[()\[\],.&|~:=]
+    | (?:{keywords})(?![A-Za-z0-9_])
+    | [a-z]{name}\(
+    | [A-Za-z_]{name}\.[a-z]{name}
+    | [A-Za-z_]{name}
+    | -?[0-9]+(?:\.[0-9]+)?(?:[eE][-+]?[0-9]+)?
+    | "(?:\\.|[^"\\])*"
+    | %.*
+    | .)""".format(keywords="|".join(KEYWORDS), name=_NAME),
+    re.VERBOSE,
+)
+"""One line's candidate tokens, as ``(space, candidate)``.
+
+The alternatives are ordered so that the parser state decides only a keyword, ``take(`` and
+``hand.free``: a keyword is its own candidate, so any other name is never a keyword, never
+followed by ``(`` and never by ``.attribute``. Every token lies on one line (a string or a comment
+stops at the newline). The last alternative is a character no token starts with."""
+_NAME_START = frozenset("ABCDEFGHIJKLMNOPQRSTUVWXYZ_abcdefghijklmnopqrstuvwxyz")
+_NUMBER_START = frozenset("-0123456789")
+
+
+def line_tokens(
+    text: str, states, parser_state, on_comment=None, unread: Mapping[str, Token] | None = None, end=None
+) -> Iterator[Token]:
+    """The tokens :func:`tokens` makes of ``text``, from one ``findall`` per line (half its cost).
+
+    A token has its kind, value, line and column only, which is all the parser's callbacks read.
+    Where the parser takes an atom but not ``take(``, ``dmp(`` is ``dmp`` and ``(``; wherever else the
+    state must split a candidate or join it with the next (``gripper(open)``, ``true.false``), the
+    rest of the line goes through :func:`tokens`, so every case is decided by the same rule. ``end``,
+    if given, is the last token (the parser's end of input).
+    """
+    state_stack = parser_state.state_stack
+    unread = unread or {}
+    shared = {mark: unread[kind] for mark, kind in PUNCTUATION.items() if kind in unread}
+    placed = {mark: kind for mark, kind in PUNCTUATION.items() if kind not in unread}
+    new_str, candidates, keyword_kind = _new_str, _CANDIDATE.findall, KEYWORDS.get
+    line_start = 0
+    for number, line in enumerate(text.split("\n"), 1):
+        column = 1
+        for space, value in candidates(line):
+            if space:
+                column += len(space)
+            token = shared.get(value)
+            if token is not None:
+                yield token
+                column += len(value)
+                continue
+            kind = placed.get(value)
+            if kind is None:
+                first = value[0]
+                if first in _NAME_START:
+                    if value[-1] == "(":
+                        if "FUNCTOR" in states[state_stack[-1]]:
+                            kind = "FUNCTOR"
+                        else:
+                            # `dmp(` where the parser takes an atom and then `(`.
+                            token = new_str(Token, value[:-1])
+                            token.type, token.value, token.line, token.column = "ATOM", value[:-1], number, column
+                            yield token
+                            column += len(value) - 1
+                            value = "("
+                            token = shared.get(value)
+                            if token is not None:
+                                yield token
+                                column += 1
+                                continue
+                            kind = placed[value]
+                    elif "." in value:
+                        if "STATE" not in states[state_stack[-1]]:
+                            break
+                        kind = "STATE"
+                    elif value < "a":
+                        kind = "VAR"
+                    else:
+                        kind = keyword_kind(value)
+                        if kind is None:
+                            kind = "ATOM"
+                        else:
+                            accepts = states[state_stack[-1]]
+                            if kind not in accepts and "ATOM" in accepts:
+                                if line[column - 1 + len(value) : column + len(value)] in ("(", "."):
+                                    break
+                                kind = "ATOM"
+                elif first in _NUMBER_START and value != "-":
+                    kind = "NUMBER"
+                elif first == '"' and len(value) > 1:
+                    kind = "STRING"
+                elif first == "%":
+                    # The comment is the rest of the line.
+                    if on_comment is not None:
+                        start = line_start + column - 1
+                        on_comment(Token("COMMENT", value, start, number, column, number, column + len(value),
+                                         start + len(value)))
+                    continue
+                else:
+                    break
+            token = new_str(Token, value)
+            token.type = kind
+            token.value = value
+            token.line = number
+            token.column = column
+            yield token
+            column += len(value)
+        else:
+            line_start += len(line) + 1
+            continue
+        yield from tokens(text, states, parser_state, on_comment, unread,
+                          (line_start + column - 1, line_start + len(line), number, line_start))
+        line_start += len(line) + 1
+    if end is not None:
+        yield end
