@@ -122,8 +122,10 @@ class SimRobotManager:
         # person's hand) is no longer available to the robot (paper Sect. 5.3).
         self._rest_height = {name: float(pose.pos[2]) for name, pose in self.perception.poses.items()}
         self._away: set[str] = set()
-        self._resting_pose: dict[str, np.ndarray] = {}
-        """Where each object was last seen at rest: motions framed on one carried off by the person aim there."""
+        self._resting_pose = {name: np.concatenate([p.pos, p.quat]) for name, p in self.perception.poses.items()}
+        """Where each object was last seen at rest: motions framed on one carried off by the person aim there.
+        From the first look on, so an object that seems lifted at the first sample of the run (a burst of
+        perception noise) still has a place to aim at."""
         base = self.arm_model.base_pose
         self._base_rotation = base.rotation.copy()
         self._base_homogeneous = base.homogeneous

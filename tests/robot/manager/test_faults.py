@@ -148,3 +148,24 @@ def test_mishearing_is_seeded_and_never_another_command(kitchen) -> None:
     again = FaultInjector(world, perception, faults("mishear 1"), seed=3)
     assert [again.hear(said).text for _ in range(8)] == heard
     assert never.hear(said) is said
+
+
+def test_an_object_that_looks_lifted_at_the_first_sample_is_aimed_at_where_it_stood() -> None:
+    # A burst of perception noise (or a person's hand) can make the bottle look lifted before the run
+    # has seen it at rest once: motions framed on it then aim at where it stood at the first look.
+    from ktdsl.grammar.model import Atom, Primitive
+    from ktdsl.grammar.params import Params
+    from ktdsl.robot.manager.robot_manager import SimRobotManager
+    from ktdsl.runtime.interface import ControlMode
+
+    world = build_world(SCENE, seed=0, particles=False)
+    robot = SimRobotManager(world, Params())
+    stood = robot.perception.pose("water").pos.copy()
+    world.set_body_pose("water", stood + [0.0, 0.0, 0.10])
+    robot.set_mode(ControlMode.EXECUTE)
+    robot.dispatch("reach", Primitive(head=Atom(name="reach"), motion="linear", frame="water",
+                                      goal=(0.0, 0.0, 0.2, 1.0, 0.0, 0.0, 0.0)))
+    for _ in range(40):  # past the first perception sample (30 Hz)
+        robot.step()
+    assert "water" not in robot.distances()
+    np.testing.assert_allclose(robot.motion_goal()[1][:3], stood + [0.0, 0.0, 0.2], atol=1e-9)
