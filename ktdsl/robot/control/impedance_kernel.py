@@ -136,20 +136,14 @@ def task_space_design(
                 dmp += product * inverse_omega[m]
             inertia[i, j] = sqrt_k[i] * lam * sqrt_k[j]
             damping[i, j] = sqrt_k[i] * dmp * sqrt_k[j]
-    # Λ·J·M⁻¹ (6, 7), then Nᵀ = I − Jᵀ·(Λ·J·M⁻¹).
+    # Nᵀ = I − Jᵀ·(Λ·J·M⁻¹).
     lam_jm = np.empty((rows, joints))
-    for i in range(rows):
-        for j in range(joints):
-            total = 0.0
-            for k in range(rows):
-                total += inertia[i, k] * jm_inv[k, j]
-            lam_jm[i, j] = total
+    _product_into(lam_jm, inertia, jm_inv)
+    jt_lam_jm = np.empty((joints, joints))
+    _product_into(jt_lam_jm, jacobian.T, lam_jm)
     for i in range(joints):
         for j in range(joints):
-            total = 0.0
-            for k in range(rows):
-                total += jacobian[k, i] * lam_jm[k, j]
-            projector_t[i, j] = (1.0 if i == j else 0.0) - total
+            projector_t[i, j] = (1.0 if i == j else 0.0) - jt_lam_jm[i, j]
 
 
 @njit(cache=True, nogil=True)
@@ -157,16 +151,20 @@ def _task_space_gram(
     gram: np.ndarray, jm_inv: np.ndarray, jacobian: np.ndarray, mass_inv: np.ndarray, sqrt_k: np.ndarray
 ) -> None:
     """``jm_inv`` (6, 7) ← J·M⁻¹ and ``gram`` (6, 6) ← K^½·J·M⁻¹·Jᵀ·K^½, the matrix the design diagonalises."""
-    rows, joints = jacobian.shape
-    for i in range(rows):
-        for j in range(joints):
-            total = 0.0
-            for k in range(joints):
-                total += jacobian[i, k] * mass_inv[k, j]
-            jm_inv[i, j] = total
+    rows = jacobian.shape[0]
+    _product_into(jm_inv, jacobian, mass_inv)
+    _product_into(gram, jm_inv, jacobian.T)
     for i in range(rows):
         for j in range(rows):
+            gram[i, j] = sqrt_k[i] * gram[i, j] * sqrt_k[j]
+
+
+@njit(cache=True, nogil=True)
+def _product_into(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
+    """``out`` ← a·b, summed in index order (numba's ``@`` would go through BLAS, with its call overhead)."""
+    for i in range(a.shape[0]):
+        for j in range(b.shape[1]):
             total = 0.0
-            for k in range(joints):
-                total += jm_inv[i, k] * jacobian[j, k]
-            gram[i, j] = sqrt_k[i] * total * sqrt_k[j]
+            for k in range(a.shape[1]):
+                total += a[i, k] * b[k, j]
+            out[i, j] = total

@@ -58,11 +58,7 @@ def matrix_to_quat_into(out: np.ndarray, r: np.ndarray, near: np.ndarray) -> Non
         out[2] = (r[0, 2] - r[2, 0]) * t
         out[3] = (r[1, 0] - r[0, 1]) * t
     else:
-        i = 0
-        if r[1, 1] > r[0, 0]:
-            i = 1
-        if r[2, 2] > r[i, i]:
-            i = 2
+        i = _largest_diagonal(r)
         j = (i + 1) % 3
         k = (j + 1) % 3
         t = math.sqrt(r[i, i] - r[j, j] - r[k, k] + 1.0)
@@ -117,11 +113,7 @@ def log3_into(out: np.ndarray, r: np.ndarray) -> None:
     else:
         # R + Rᵀ = 2cos θ·I + 2(1 − cos θ)·n·nᵀ: the axis from the largest diagonal entry, its sign
         # from the skew part (2 sin θ·n), which still points the right way this close to π.
-        i = 0
-        if r[1, 1] > r[0, 0]:
-            i = 1
-        if r[2, 2] > r[i, i]:
-            i = 2
+        i = _largest_diagonal(r)
         one_minus_cos = 1.0 - cos_theta
         axis = np.empty(3)
         axis[i] = math.sqrt(max((r[i, i] - cos_theta) / one_minus_cos, 0.0))
@@ -151,3 +143,14 @@ def quat_multiply_into(out: np.ndarray, a: np.ndarray, b: np.ndarray) -> None:
     y = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1]
     z = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]
     out[0], out[1], out[2], out[3] = w, x, y, z
+
+
+@njit(cache=True, nogil=True)
+def _largest_diagonal(r: np.ndarray) -> int:
+    """The index of the largest of r's diagonal entries (the first of equals)."""
+    i = 0
+    if r[1, 1] > r[0, 0]:
+        i = 1
+    if r[2, 2] > r[i, i]:
+        i = 2
+    return i
