@@ -8,6 +8,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
 from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base, task_space_design
 
@@ -142,7 +143,10 @@ class CartesianImpedance:
         fresh = t is None or not self._designed_at <= t < self._design_expires
         state = self.model.state(q, dq, masses=fresh)
         if fresh:
-            self.design = self.design_at(state)
+            try:
+                self.design = self.design_at(state)
+            except np.linalg.LinAlgError as error:
+                raise RobotError(f"The task-space design failed at q = {np.asarray(q).tolist()}: {error}") from None
             self._designed_at = -float("inf") if t is None else t
             self._design_expires = self._designed_at + self.design_period - _SLACK
         return self.torque_at(state, q, dq, reference)

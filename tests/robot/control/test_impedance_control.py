@@ -164,3 +164,15 @@ def test_the_design_is_made_once_per_period_and_the_rest_every_step():
     np.testing.assert_allclose(aged, exact, rtol=0.0, atol=0.02)
     # Without a time the design is made at the call: the exact law.
     np.testing.assert_array_equal(control.torque(arm.q, arm.dq, hold), exact)
+
+
+def test_a_design_lapack_refuses_is_a_located_robot_error():
+    from ktdsl.errors import RobotError
+    from ktdsl.robot.arms.lwr import LWR
+    from ktdsl.robot.control.arm_model import ArmModel
+
+    control = CartesianImpedance(ArmModel())
+    q = LWR.home_q.copy()
+    reference = CartesianReference.hold(control.model.fk(q))
+    with pytest.raises(RobotError, match=r"task-space design failed at q = \[nan"):
+        control.torque(np.full(7, np.nan), np.zeros(7), reference, t=0.0)
