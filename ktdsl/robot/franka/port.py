@@ -149,7 +149,9 @@ class FrankaPort:
     def segment_done(self, name: str) -> bool:
         if name == self._gripper_done:
             return True
-        done = motion_done(name, self._motion, self._player, lambda: self._tcp, lambda: self._twist)
+        done = motion_done(
+            name, self._motion, self._player, lambda: self._tcp[:3], lambda: self._tcp, lambda: self._twist
+        )
         if done:
             assert self._player is not None
             tcp = self._tcp[:3]

@@ -63,15 +63,19 @@ def motion_done(
     name: str,
     playing: str | None,
     player: PrimitivePlayer | None,
+    tcp_position: Callable[[], ArrayLike],
     tcp_pose: Callable[[], ArrayLike],
     tcp_twist: Callable[[], ArrayLike],
 ) -> bool:
     """A port's ``segment_done`` of a motion: ``player`` plays ``name`` (it was dispatched as ``playing``), and is done.
 
-    The TCP's pose and twist are only asked for once the player is past its duration: the supervisor asks
-    at every tick, and they are only worth making once it may be done.
+    The TCP is only read once the player is past its duration, and its orientation and twist only once
+    its position can be done (see :meth:`PrimitivePlayer.done_reading`): the supervisor asks at every
+    tick, and most ticks are far from the goal.
     """
-    return name == playing and player is not None and player.past_duration and player.done(tcp_pose(), tcp_twist())
+    return name == playing and player is not None and player.past_duration and player.done_reading(
+        tcp_position, tcp_pose, tcp_twist
+    )
 
 
 class Reference(NamedTuple):
@@ -214,19 +218,38 @@ class PrimitivePlayer:
         """
         tcp_pose = as_array("tcp_pose", tcp_pose, (7,))
         tcp_twist = as_array("tcp_twist", tcp_twist, (6,))
+        return self.done_reading(lambda: tcp_pose[:3], lambda: tcp_pose, lambda: tcp_twist)
+
+    def done_reading(
+        self,
+        tcp_position: Callable[[], ArrayLike],
+        tcp_pose: Callable[[], ArrayLike],
+        tcp_twist: Callable[[], ArrayLike],
+    ) -> bool:
+        """As :meth:`done`, reading the TCP (pose (7,), twist (6,)) only as far as the answer needs.
+
+        Both ways of being done need the position near the goal, so far from it (most of a motion) only
+        the position (3,) is read; the twist only once the orientation agrees too.
+        """
         if not self.past_duration:
             return False
         goal = self._now().goal
-        position_error = norm(goal[:3] - tcp_pose[:3])
-        rotation_error = norm(rotation_vector(tcp_pose[3:], goal[3:]))
-        still = norm(tcp_twist[:3]) < STILL_SPEED and norm(tcp_twist[3:]) < STILL_ANGULAR_SPEED
-        if position_error < self.params.goal_tolerance and rotation_error < ORIENTATION_TOLERANCE:
-            return still
-        converged = norm(self._reference.pose[:3] - goal[:3]) < self.params.goal_tolerance
-        return bool(
-            still
-            and converged
+        position_error = norm(goal[:3] - as_array("tcp_position", tcp_position(), (3,)))
+        at_goal = position_error < self.params.goal_tolerance
+        pressing = (
+            position_error < CONTACT_TOLERANCE
             and self.elapsed >= self._finish + CONTACT_SETTLE
-            and position_error < CONTACT_TOLERANCE
-            and rotation_error < CONTACT_ROTATION_TOLERANCE
+            and norm(self._reference.pose[:3] - goal[:3]) < self.params.goal_tolerance
         )
+        if not (at_goal or pressing):
+            return False
+        pose = as_array("tcp_pose", tcp_pose(), (7,))
+        rotation_error = norm(rotation_vector(pose[3:], goal[3:]))
+        if at_goal and rotation_error < ORIENTATION_TOLERANCE:
+            return self._still(tcp_twist())
+        return pressing and rotation_error < CONTACT_ROTATION_TOLERANCE and self._still(tcp_twist())
+
+    @staticmethod
+    def _still(tcp_twist: ArrayLike) -> bool:
+        twist = as_array("tcp_twist", tcp_twist, (6,))
+        return norm(twist[:3]) < STILL_SPEED and norm(twist[3:]) < STILL_ANGULAR_SPEED

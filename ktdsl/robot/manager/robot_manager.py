@@ -214,7 +214,7 @@ class SimRobotManager:
     def segment_done(self, name: str) -> bool:
         if name == self._gripper_done:
             return True
-        return motion_done(name, self._motion, self._player, self.tcp_pose, self.tcp_twist)
+        return motion_done(name, self._motion, self._player, self.arm.tcp_position, self.tcp_pose, self.tcp_twist)
 
     def announce(self, text: str) -> None:
         said = Announcement(self.now(), text)
@@ -401,7 +401,9 @@ class SimRobotManager:
         """While finishing a pour: hold once the vessel is back upright, level it if its motion ends leaning."""
         assert self._player is not None
         plan = before_hold(self._held_quat(), playing=True)
-        ended = self._player.past_duration and self._player.done(self.tcp_pose(), self.tcp_twist())
+        ended = self._player.past_duration and self._player.done_reading(
+            self.arm.tcp_position, self.tcp_pose, self.tcp_twist
+        )
         if plan is BeforeHold.NOTHING:
             self._finishing_pour = False
             self._player, self._motion = None, None

@@ -130,26 +130,36 @@ def test_done_needs_the_goal_and_stillness():
     assert not player.done(turned, np.zeros(6))
 
 
-def test_motion_done_answers_for_the_playing_motion_and_reads_the_tcp_only_once_it_may_be_done():
+def test_motion_done_answers_for_the_playing_motion_and_reads_the_tcp_only_as_far_as_it_may_be_done():
     t = np.linspace(0.0, 1.0, 101)
     poses = np.hstack([np.stack([0.1 * minimum_jerk(t), 0 * t, 0 * t], axis=1), np.tile([1.0, 0, 0, 0], (len(t), 1))])
     player = PrimitivePlayer(PoseDMP.fit(t, poses).to_primitive(HEAD), None, poses[0], Params())
     reads = []
+    tcp = {"pose": poses[-1]}
+
+    def tcp_position():
+        reads.append("position")
+        return tcp["pose"][:3]
 
     def tcp_pose():
         reads.append("pose")
-        return poses[-1]
+        return tcp["pose"]
 
     def still():
+        reads.append("twist")
         return np.zeros(6)
 
-    assert not motion_done("noa2", "noa2", player, tcp_pose, still)  # before its duration: not even asked
-    assert not motion_done("noa2", "noa2", None, tcp_pose, still)
+    assert not motion_done("noa2", "noa2", player, tcp_position, tcp_pose, still)  # before its duration: not asked
+    assert not motion_done("noa2", "noa2", None, tcp_position, tcp_pose, still)
     assert reads == []
     play(player, 1.5)
-    assert motion_done("noa2", "noa2", player, tcp_pose, still)
-    assert not motion_done("foa1", "noa2", player, tcp_pose, still)  # another segment than the one playing
-    assert reads == ["pose"]
+    assert motion_done("noa2", "noa2", player, tcp_position, tcp_pose, still)
+    assert not motion_done("foa1", "noa2", player, tcp_position, tcp_pose, still)  # another segment playing
+    assert reads == ["position", "pose", "twist"]
+    reads.clear()
+    tcp["pose"] = poses[0]  # 10 cm from the goal, the set-point not held back by contact: the position says no
+    assert not motion_done("noa2", "noa2", player, tcp_position, tcp_pose, still)
+    assert reads == ["position"]
 
 
 def test_a_motion_held_back_by_contact_is_done_once_its_set_point_arrived_and_the_arm_settled():
