@@ -6,6 +6,7 @@ its pose DMP in world coordinates with the goal and the forcing term turned in f
 frame at every step (the same as running it in that frame, but a move of the object bends the path
 instead of making it jump), with speed-up factor ``τ = speed``; a ``linear``
 primitive runs :class:`~ktdsl.robot.learning.linear_ds.LinearDS` at ``Params.exec_speed``.
+A goal that would set the held object down on or against another one is moved clear (set_down.py).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from ktdsl.robot.geometry.shapes import as_array
 from ktdsl.robot.geometry.vectors import norm
 from ktdsl.robot.learning.linear_ds import LinearDS, LinearDSState
 from ktdsl.robot.learning.pose_dmp import PoseDMP, PoseDMPState, PoseTarget
+from ktdsl.robot.learning.set_down import blend, leaving_fraction
 
 ORIENTATION_TOLERANCE = 0.05
 """Orientation error under which a segment may be done, rad (about 3°)."""
@@ -41,6 +43,9 @@ STILL_ANGULAR_SPEED = 0.2
 
 FramePoseFn = Callable[[], ArrayLike | None]
 """Returns the frame object's world pose (7,) now, or None for the world frame."""
+SetDownFn = Callable[[np.ndarray], np.ndarray]
+"""Given a goal pose (7,) in the world, the shift (3,) of its position that sets the held object down
+clear of the others (zeros: no shift)."""
 
 
 def frame_pose_source(primitive: Primitive, pose_of: Callable[[str], ArrayLike]) -> FramePoseFn | None:
@@ -95,6 +100,8 @@ class _GoalFrame(NamedTuple):
     """The goal pose (7,) in the world."""
     target: PoseTarget | None
     """A DMP's goal terms; None for a linear primitive."""
+    shift: np.ndarray | None
+    """Where the goal's position moves to set the held object down clear of the others (3,); None: it stays."""
 
 
 class PrimitivePlayer:
@@ -108,11 +115,13 @@ class PrimitivePlayer:
         params: Params | None = None,
         speed: float = 1.0,
         tcp_twist_now: ArrayLike | None = None,
+        set_down: SetDownFn | None = None,
     ):
         """Start from ``tcp_pose_now`` (7,) moving at ``tcp_twist_now`` (6,) (default at rest).
 
         ``speed`` is τ for DMPs (> 1 is faster than taught). Starting from the arm's own velocity keeps the
-        reference continuous when a primitive pre-empts another mid-motion.
+        reference continuous when a primitive pre-empts another mid-motion. ``set_down`` is asked each time
+        the goal frame moves; a DMP blends its shift in once its path leaves its frame object (set_down.py).
         """
         self.params = params or Params()
         self.primitive = primitive
@@ -143,6 +152,11 @@ class PrimitivePlayer:
         else:
             raise RobotError(f"Cannot play a '{primitive.motion}' primitive. Playable motions: dmp, linear")
         self._reference = Reference(start.copy(), twist.copy(), np.zeros(6))
+        self._set_down = set_down
+        self._leaving: float | None = None
+        """Share of a DMP's duration after which it leaves its frame object (found when a shift first needs it)."""
+        self._shifted: tuple[float, _GoalFrame, np.ndarray, PoseTarget | None] | None = None
+        """Blend, goal frame, shifted goal and DMP target of the latest shifted step (reused while equal)."""
         self._goal_frame: _GoalFrame | None = None
 
     def _now(self) -> _GoalFrame:
@@ -157,16 +171,40 @@ class PrimitivePlayer:
             frame = Frame.world() if pose is None else Frame.of_object(pose)
             goal = frame.pose_to_world(self._goal_local)
             target = None if self._dmp is None else self._dmp.target(self._start, goal)
-            self._goal_frame = _GoalFrame(key, frame, goal, target)
+            shift = None if self._set_down is None else np.asarray(self._set_down(goal), dtype=float)
+            if shift is not None and not shift.any():
+                shift = None
+            self._goal_frame = _GoalFrame(key, frame, goal, target, shift)
         return self._goal_frame
+
+    def _shifted_goal(self, now: _GoalFrame) -> tuple[np.ndarray, PoseTarget | None]:
+        """The goal (7,) and DMP target at this step: the goal frame's, with as much of its shift as applies now."""
+        if now.shift is None:
+            return now.goal, now.target
+        if self._dmp is None:
+            weight = 1.0
+        else:
+            if self._leaving is None:
+                self._leaving = leaving_fraction(self._dmp)
+            weight = blend(self.progress, self._leaving)
+            if weight == 0.0:
+                return now.goal, now.target
+        cached = self._shifted
+        if cached is not None and cached[0] == weight and cached[1] is now:
+            return cached[2], cached[3]
+        goal = now.goal.copy()
+        goal[:3] += weight * now.shift
+        target = None if self._dmp is None else self._dmp.target(self._start, goal)
+        self._shifted = (weight, now, goal, target)
+        return goal, target
 
     def frame(self) -> Frame:
         """The primitive's goal frame now."""
         return self._now().frame
 
     def goal(self) -> np.ndarray:
-        """The goal pose (7,) re-referred to the world now."""
-        return self._now().goal.copy()
+        """The goal pose (7,) re-referred to the world now (moved clear as far as the set-down shift applies)."""
+        return self._shifted_goal(self._now())[0].copy()
 
     @property
     def past_duration(self) -> bool:
@@ -178,7 +216,7 @@ class PrimitivePlayer:
         """How far the motion is, 0 to 1: a DMP's share of its (τ-scaled) duration, a linear motion's of the way."""
         if self._dmp is not None:
             return min(1.0, self.elapsed / self._finish) if self._finish > 0 else 1.0
-        goal = self._now().goal[:3]
+        goal = self._shifted_goal(self._now())[0][:3]
         way = norm(goal - self._start[:3])
         return 1.0 if way < 1e-6 else min(1.0, max(0.0, 1.0 - norm(goal - self._reference.pose[:3]) / way))
 
@@ -192,13 +230,14 @@ class PrimitivePlayer:
         if not dt > 0.0:
             raise RobotError(f"Expected a positive control period, got {dt}")
         now = self._now()
+        goal, target = self._shifted_goal(now)
         if self._dmp is None:
-            self._foa = self._ds.step(self._foa, now.goal, dt)
+            self._foa = self._ds.step(self._foa, goal, dt)
             self._reference = Reference(*self._foa)
         else:
             # The state stays in the world; the goal and the forcing term are turned in from the frame.
-            assert now.target is not None
-            state = self._pose_state = self._dmp.step(self._pose_state, dt, now.target, self.speed, now.frame.rotation)
+            assert target is not None
+            state = self._pose_state = self._dmp.step(self._pose_state, dt, target, self.speed, now.frame.rotation)
             self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
         self.elapsed += dt
         return self._reference
@@ -216,7 +255,7 @@ class PrimitivePlayer:
         tcp_twist = as_array("tcp_twist", tcp_twist, (6,))
         if not self.past_duration:
             return False
-        goal = self._now().goal
+        goal = self._shifted_goal(self._now())[0]
         position_error = norm(goal[:3] - tcp_pose[:3])
         rotation_error = norm(rotation_vector(tcp_pose[3:], goal[3:]))
         still = norm(tcp_twist[:3]) < STILL_SPEED and norm(tcp_twist[3:]) < STILL_ANGULAR_SPEED

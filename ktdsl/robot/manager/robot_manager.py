@@ -20,15 +20,17 @@ from ktdsl.grammar.params import Params
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
-from ktdsl.robot.geometry.frames import reach_pose
-from ktdsl.robot.geometry.rotations import se3_to_pose
-from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source, motion_done
+from ktdsl.robot.geometry.frames import reach_pose, yaw_of
+from ktdsl.robot.geometry.rotations import quat_to_matrix, se3_to_pose
+from ktdsl.robot.learning.primitive_player import PrimitivePlayer, SetDownFn, frame_pose_source, motion_done
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
+from ktdsl.robot.learning.set_down import SET_DOWN_HEIGHT, Obstacle, clear_offset
 from ktdsl.robot.manager.levelling import BeforeHold, Levelling, before_hold
 from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.gripper import Gripper, GripperState
 from ktdsl.robot.sim.perception import ObjectPose, Perception, grasped_object
+from ktdsl.robot.sim.placement import table_footprints
 from ktdsl.robot.sim.world import World
 from ktdsl.runtime.interface import ControlMode, Event, GripperEvent, Percept, Segment, SegmentEnded, Speech
 
@@ -130,6 +132,8 @@ class SimRobotManager:
         self._base_rotation = base.rotation.copy()
         self._base_homogeneous = base.homogeneous
         self._goal_frame_poses: dict[str, tuple[ObjectPose, np.ndarray]] = {}
+        self._footprints = table_footprints(world.model, world.objects)
+        """What each object covers of the table, for setting a held one down clear of the others."""
 
     # The control loop ---------------------------------------------------------------------------------
 
@@ -208,7 +212,8 @@ class SimRobotManager:
             frame_pose = self._near_object_frame(frame)
         else:
             frame_pose = frame_pose_source(primitive, self._perceived_pose)
-        self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed)
+        self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed,
+                                       set_down=self._set_down_shift())
         self._motion = name
 
     def segment_done(self, name: str) -> bool:
@@ -369,6 +374,35 @@ class SimRobotManager:
             pickup = self._resting_frame_pose(frame)
             return lambda: pickup
         return self._latched_pose(frame)
+
+    def _set_down_shift(self) -> SetDownFn | None:
+        """While the hand holds an object: how a motion's goal moves so that the object is set down clear of the others.
+
+        Only a round standing object (a bottle, a jar) is moved clear: it is set down upright wherever its
+        circle fits. It is assumed to stay in the hand as it is held now; a goal that brings it within
+        ``SET_DOWN_HEIGHT`` of the height it rested at is a set-down. Objects standing on or in the held one
+        (a cap on the bottle) and those lifted away by the person are not in the way.
+        """
+        held = self._held
+        radius = None if held is None else self._footprints[held].round_radius
+        if held is None or radius is None:
+            return None
+        tcp = self.tcp_pose()
+        carried = self.perception.pose(held).pos
+        in_hand = quat_to_matrix(tcp[3:]).T @ (carried - tcp[:3])
+        rest_height = float(self._resting_pose[held][2])
+
+        def shift(goal: np.ndarray) -> np.ndarray:
+            spot = goal[:3] + quat_to_matrix(goal[3:]) @ in_hand
+            if abs(float(spot[2]) - rest_height) > SET_DOWN_HEIGHT:
+                return np.zeros(3)
+            others = [Obstacle(self._footprints[name].shapes, pose.pos[:2].copy(), yaw_of(pose.quat))
+                      for name, pose in self.perception.poses.items()
+                      if name != held and name not in self._away
+                      and float(np.linalg.norm(pose.pos[:2] - carried[:2])) > radius]
+            return np.append(clear_offset(spot[:2], radius, others), 0.0)
+
+        return shift
 
     def _resting_frame_pose(self, name: str) -> np.ndarray:
         """The goal-frame pose of ``name`` where it was last seen at rest (for the held one: its pickup place)."""

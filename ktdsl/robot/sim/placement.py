@@ -67,6 +67,57 @@ def footprint_radii(model: mujoco.MjModel, names: tuple[str, ...]) -> dict[str, 
     return radii
 
 
+class TableFootprint(NamedTuple):
+    """What an object covers of the table seen from above, in its body frame, from its colliding geoms only."""
+
+    shapes: np.ndarray
+    """Shape (k, 5): rounded rectangles ``[cx, cy, hx, hy, r]`` (centre, half-extents, corner radius), m;
+    a round object is one circle (``hx = hy = 0``)."""
+    round_radius: float | None
+    """For an object standing on a vertical cylinder that holds its whole footprint (within
+    :data:`ROUND_SLACK`): the radius of that footprint; else None."""
+
+
+ROUND_SLACK = 0.005
+"""m a round object's walls may reach beyond its base cylinder."""
+
+
+def table_footprints(model: mujoco.MjModel, names: tuple[str, ...]) -> dict[str, TableFootprint]:
+    """Each body's :class:`TableFootprint`, for telling whether two objects standing on the table would touch.
+
+    Drawn-only geoms (a tea bag's string) are left out. A vertical cylinder is a circle; any other geom is
+    the rectangle, in the body's x-y axes, around the corners of its bounding box.
+    """
+    corners = np.array(np.meshgrid([-1, 1], [-1, 1], [-1, 1])).reshape(3, -1).T
+    footprints: dict[str, TableFootprint] = {}
+    for name in names:
+        body = model.body(name).id
+        shapes, bases, reach = [], [], 0.0
+        for g in np.flatnonzero(model.geom_bodyid == body):
+            if not (model.geom_contype[g] or model.geom_conaffinity[g]):
+                continue
+            rotation = np.empty(9)
+            mujoco.mju_quat2Mat(rotation, model.geom_quat[g])
+            rotation = rotation.reshape(3, 3)
+            centre = model.geom_pos[g]
+            if model.geom_type[g] == mujoco.mjtGeom.mjGEOM_CYLINDER and abs(rotation[2, 2]) > 1.0 - 1e-9:
+                radius = float(model.geom_size[g][0])
+                shapes.append([centre[0], centre[1], 0.0, 0.0, radius])
+                bases.append(radius + float(np.linalg.norm(centre[:2])))
+                reach = max(reach, bases[-1])
+                continue
+            box_centre, half = model.geom_aabb[g][:3], model.geom_aabb[g][3:]
+            points = (centre + (box_centre + corners * half) @ rotation.T)[:, :2]
+            low, high = points.min(axis=0), points.max(axis=0)
+            shapes.append([*(low + high) / 2, *(high - low) / 2, 0.0])
+            reach = max(reach, float(np.linalg.norm(points, axis=1).max()))
+        round_radius = reach if bases and reach <= max(bases) + ROUND_SLACK else None
+        if round_radius is not None:
+            shapes = [[0.0, 0.0, 0.0, 0.0, round_radius]]
+        footprints[name] = TableFootprint(np.array(shapes, dtype=float).reshape(-1, 5), round_radius)
+    return footprints
+
+
 def sample_placement(
     ranges: Mapping[str, PlacementRange],
     radii: Mapping[str, float],
