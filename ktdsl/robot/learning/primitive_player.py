@@ -186,7 +186,7 @@ class PrimitivePlayer:
         else:
             if self._leaving is None:
                 self._leaving = leaving_fraction(self._dmp)
-            weight = blend(self.progress, self._leaving)
+            weight = blend(self.elapsed, self._leaving * self._finish, self._finish)
             if weight == 0.0:
                 return now.goal, now.target
         cached = self._shifted

@@ -8,8 +8,8 @@ moved, on the table plane, to the nearest place where the held object's (round) 
 :data:`SET_DOWN_GAP` from every other footprint (paper Sect. 3: the goal adapts to what is perceived).
 
 A DMP's goal shift would also move the middle of its path (the pour over the cup), so it is blended
-in only after the demonstrated path has passed closest to its frame object: the motion still pours
-where it poured, and leaves the cup towards the free place.
+in only once the demonstrated path has left its frame object: the motion still pours where it
+poured, and leaves the cup towards the free place.
 """
 
 from __future__ import annotations
@@ -34,7 +34,11 @@ SEARCH_RADIUS = 0.10
 SEARCH_DIRECTIONS = 24
 """Candidate places per ring."""
 ROLLOUT_STEP = 0.02
-"""s between the samples of the demonstrated path that find where it passes nearest its frame object."""
+"""s between the samples of the demonstrated path that find where it leaves its frame object."""
+LEAVING_MARGIN = 0.02
+"""m beyond its nearest approach to its frame object at which a path has left it."""
+BLEND_TIME = 1.0
+"""s over which a DMP's set-down shift is blended in once its path has left its frame object."""
 
 
 class Obstacle(NamedTuple):
@@ -82,10 +86,12 @@ def clear_offset(spot: np.ndarray, radius: float, others: Sequence[Obstacle], ga
 
 
 def leaving_fraction(dmp: PoseDMP) -> float:
-    """The share of ``dmp``'s duration at which its demonstrated path passes nearest its frame's origin.
+    """The share of ``dmp``'s duration after which its demonstrated path leaves its frame object for good.
 
     The path is rolled out from the learned start to the learned goal in the frame itself, where the
-    frame object stands at the origin; nearest is on the table plane (a pour is beside the cup, above it).
+    frame object stands at the origin. It leaves once it is last within :data:`LEAVING_MARGIN` of its
+    nearest approach on the table plane (a pour stays beside the cup, above it, while the bottle tilts).
+    A path that ends as near as it ever comes has nothing in its middle to keep: 0.
     """
     start, goal = dmp.start_pose, dmp.goal_pose
     target = dmp.target(start, goal)
@@ -96,18 +102,23 @@ def leaving_fraction(dmp: PoseDMP) -> float:
     for i in range(steps):
         state = dmp.step(state, ROLLOUT_STEP, target, 1.0, identity)
         distances[i] = np.linalg.norm(state.p[:2])
-    return float((int(np.argmin(distances)) + 1) / steps)
-
-
-def blend(progress: float, leaving: float) -> float:
-    """How much of a set-down shift applies at ``progress`` (0 to 1) of a motion leaving its object at ``leaving``.
-
-    None before the path leaves, all of it at the end, smoothly in between (a smoothstep, so the goal
-    starts and stops moving gently).
-    """
-    if progress <= leaving:
+    near = np.flatnonzero(distances <= distances.min() + LEAVING_MARGIN)
+    if near[-1] == steps - 1:
         return 0.0
-    if leaving >= 1.0 or progress >= 1.0:
+    return float((near[-1] + 1) / steps)
+
+
+def blend(elapsed: float, leaves: float, finish: float) -> float:
+    """The share of a set-down shift that applies ``elapsed`` s into a motion of ``finish`` s leaving at ``leaves`` s.
+
+    None before the path leaves, all of it :data:`BLEND_TIME` later (or at the end, if sooner), smoothly
+    in between (a smoothstep, so the goal starts and stops moving gently): the way back is low over the
+    table, so it must already lead to the free place.
+    """
+    if elapsed <= leaves:
+        return 0.0
+    ramp = min(BLEND_TIME, finish - leaves)
+    if ramp <= 0.0 or elapsed >= leaves + ramp:
         return 1.0
-    s = (progress - leaving) / (1.0 - leaving)
+    s = (elapsed - leaves) / ramp
     return s * s * (3.0 - 2.0 * s)

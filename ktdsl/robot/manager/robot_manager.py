@@ -398,8 +398,7 @@ class SimRobotManager:
                 return np.zeros(3)
             others = [Obstacle(self._footprints[name].shapes, pose.pos[:2].copy(), yaw_of(pose.quat))
                       for name, pose in self.perception.poses.items()
-                      if name != held and name not in self._away
-                      and float(np.linalg.norm(pose.pos[:2] - carried[:2])) > radius]
+                      if name != held and name not in self._away and not _riding(pose.pos, carried, radius)]
             return np.append(clear_offset(spot[:2], radius, others), 0.0)
 
         return shift
@@ -488,6 +487,11 @@ class SimRobotManager:
 
     def _to_base(self, reference) -> CartesianReference:
         return CartesianReference.from_world(reference.pose, reference.twist, reference.accel, self._base_homogeneous)
+
+
+def _riding(position: np.ndarray, carried: np.ndarray, radius: float) -> bool:
+    """Whether an object at ``position`` (3,) stands on or in the carried one at ``carried`` (3,) of ``radius``."""
+    return float(np.linalg.norm(position[:2] - carried[:2])) < radius and float(position[2]) > float(carried[2])
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> tuple[int, ...]:
