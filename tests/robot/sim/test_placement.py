@@ -19,6 +19,7 @@ from ktdsl.robot.sim.placement import (
     footprint_radii,
     read_ranges,
     sample_placement,
+    table_footprints,
 )
 from ktdsl.robot.sim.scene import load_scene_spec
 from ktdsl.robot.sim.world import build_world
@@ -85,3 +86,15 @@ def test_impossible_ranges_are_an_error():
     tight = {"a": same_spot, "b": same_spot}
     with pytest.raises(RobotError, match="no collision-free placement"):
         sample_placement(tight, {"a": 0.05, "b": 0.05}, seed=0, mount_xy=np.zeros(2))
+
+
+def test_table_footprints_are_round_for_bottles_and_cups_and_leave_drawn_geoms_out():
+    model = load_scene_spec(SCENE).compile()
+    footprints = table_footprints(model, ("water", "cup", "tea", "spoon"))
+    # Walls 4 mm thick around a 30 mm bottle, 40 mm cup: their outer corners.
+    assert footprints["water"].round_radius == pytest.approx(0.035, abs=0.001)
+    assert footprints["cup"].round_radius == pytest.approx(0.045, abs=0.001)
+    # The tea bag is its 5 x 4 cm pillow (the string is only drawn); the spoon its handle, knob and bowl.
+    assert footprints["tea"].round_radius is None
+    np.testing.assert_allclose(footprints["tea"].shapes, [[0.0, 0.0, 0.025, 0.02, 0.0]], atol=1e-9)
+    assert footprints["spoon"].round_radius is None and len(footprints["spoon"].shapes) == 3
