@@ -151,12 +151,24 @@ class FaultInjector:
         self.log.append(Injected(now, what))
 
     def _shift(self, obj: str, pos: np.ndarray, shift: np.ndarray) -> None:
-        """Translate ``obj`` and the particles inside it by ``shift``, at rest, as a hand setting it down."""
+        """Translate ``obj`` and the particles inside it by ``shift``, at rest, as a hand setting it down.
+
+        Inside are its own particles still near it, and any poured into it: those within its ``NAME_inside``
+        cylinder (coffee in the cup, when the cup is knocked after the coffee was poured).
+        """
         model, data = self.world.model, self.world.data
         bodies = [self.world.body_id(obj)]
-        if obj in self.world.particles:
-            bodies += [b for b in self.world.particle_ids(obj)
-                       if np.linalg.norm(data.xpos[b] - pos) < CARRIED_RADIUS]
+        site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{obj}_inside")
+        for container in self.world.particles:
+            ids = self.world.particle_ids(container)
+            if container == obj:
+                bodies += [b for b in ids if np.linalg.norm(data.xpos[b] - pos) < CARRIED_RADIUS]
+            elif site >= 0:
+                # The site's frame: z along the cylinder's axis (xmat is row-major world-from-site).
+                local = (data.xpos[ids] - data.site_xpos[site]) @ data.site_xmat[site].reshape(3, 3)
+                radius, half_height = model.site_size[site][:2]
+                poured = (np.hypot(local[:, 0], local[:, 1]) <= radius) & (np.abs(local[:, 2]) <= half_height)
+                bodies += ids[poured].tolist()
         for body in bodies:
             joint = model.body_jntadr[body]
             qadr, vadr = model.jnt_qposadr[joint], model.jnt_dofadr[joint]

@@ -169,3 +169,19 @@ def test_an_object_that_looks_lifted_at_the_first_sample_is_aimed_at_where_it_st
         robot.step()
     assert "water" not in robot.distances()
     np.testing.assert_allclose(robot.motion_goal()[1][:3], stood + [0.0, 0.0, 0.2], atol=1e-9)
+
+
+def test_a_pushed_cup_carries_what_was_poured_into_it() -> None:
+    world = build_world(SCENE, seed=0)
+    cup = world.body_pose("cup")[0]
+    grains = world.particle_ids("coffee")
+    # Three grains poured in (resting on the cup's floor), the rest still in the jar.
+    poured = cup + np.array([[-0.01, 0.0, 0.02], [0.0, 0.0, 0.02], [0.01, 0.0, 0.02]])
+    for body, where in zip(grains[:3], poured, strict=True):
+        world.set_body_pose(world.model.body(body).name, where)
+    jar = world.data.xpos[grains[3:]].copy()
+    FaultInjector(world, Perception(world), faults("push cup by 0.04 -0.03 0 at 0")).before_step()
+    shift = np.array([0.04, -0.03, 0.0])
+    np.testing.assert_allclose(world.body_pose("cup")[0], cup + shift, atol=1e-9)
+    np.testing.assert_allclose(world.data.xpos[grains[:3]], poured + shift, atol=1e-9)
+    np.testing.assert_array_equal(world.data.xpos[grains[3:]], jar)
