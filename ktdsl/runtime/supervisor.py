@@ -361,7 +361,15 @@ class Supervisor:
         if self._interrupted is None:
             self._diagnose(now, "nothing to repeat")
             return
-        segments = self.wm.restart(self._interrupted)
+        subtask = self._interrupted
+        if self.wm.effect_holds(subtask):
+            # What the subtask is for happened before or during the stop (the fingers closed on the bottle
+            # while the arm held): its first segments would reach for the object now in the hand, a goal
+            # that moves with the hand. It goes on from its unfinished segments, from where the arm is.
+            segments = [c for c in subtask.children
+                        if c.kind is NodeKind.SEGMENT and not self.wm.accomplished[c.id]]
+        else:
+            segments = self.wm.restart(subtask)
         self.running.clear()
         self.mode = Mode.EXECUTE
         self._log(now, [f"repeat {self._interrupted.text}: " + ", ".join(s.text for s in segments)])

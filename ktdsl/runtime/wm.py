@@ -395,6 +395,10 @@ class WorkingMemory:
         """Whether ``node``'s post-condition holds on the state variables now (not as last monitored)."""
         return _holds(node.post, self.state.values)
 
+    def effect_holds(self, node: WMNode) -> bool:
+        """Whether a learned subtask's effect (its post without the last segment's ``.done``) holds now."""
+        return _holds(node.effect, self.state.values)
+
     def reallocate(self, subtask: WMNode) -> None:
         """A subtask whose effect was undone (the object it took was dropped): expand it afresh from the LTM.
 
