@@ -76,8 +76,10 @@ class Supervisor:
         self._announced: set[int] = set()
         self.unseen: set[str] = set()
         """Objects perception has lost (an occlusion): behaviours aimed at them wait until they are seen again."""
+        self.fallen: set[str] = set()
+        """Dropped objects lying fallen over: the grasp taught on them upright waits until someone stands them up."""
         self._waiting_for: set[str] = set()
-        """Unseen objects the robot has said it waits for."""
+        """Unseen or fallen objects the robot has said it waits for."""
         self._effects: dict[int, Condition] = {}
         """The declared post-condition of each subtask taught in this session, before its segments' ``.done``."""
 
@@ -159,6 +161,13 @@ class Supervisor:
             if percept.subject in self._waiting_for:
                 self._waiting_for.discard(percept.subject)
                 self._say(now, f"I see {percept.subject} again")
+        elif percept.predicate == "fallen":
+            self.fallen.add(percept.subject)
+        elif percept.predicate == "upright":
+            self.fallen.discard(percept.subject)
+            if percept.subject in self._waiting_for:
+                self._waiting_for.discard(percept.subject)
+                self._say(now, f"{percept.subject} stands again")
         dropped = percept.predicate == "dropped"
         held = [node for node in self.wm if dropped and node.parent is not None and node is not self.wm.task
                 and node.kind is not NodeKind.SEGMENT and self.wm.alive[node.id]
@@ -185,10 +194,11 @@ class Supervisor:
         self._say(now, f"I lost {percept.subject}{again}")
 
     def _blocked_by(self, node: WMNode) -> str | None:
-        """The unseen object ``node`` aims at, if any: it waits rather than move towards a stale pose."""
+        """The unseen or fallen object ``node`` aims at, if any: it waits rather than move towards a stale
+        pose, or grasp a bottle lying on its side as if it stood."""
         frame = node.primitive.frame if node.primitive is not None and node.primitive.motion != "gripper" else None
         for name in (frame, node.target):
-            if name in self.unseen:
+            if name in self.unseen or name in self.fallen:
                 return name
         return None
 
@@ -289,14 +299,16 @@ class Supervisor:
                 self._set_control(ControlMode.HOLD)
                 self._say(now, f"I need help: teach me {winner.text}")
                 return
-            unseen = self._blocked_by(winner) if self.unseen else None
+            unseen = self._blocked_by(winner) if self.unseen or self.fallen else None
             if unseen is not None:
+                fallen = unseen in self.fallen
                 if current is not None:
                     del self.running[res]
-                    self._log(now, [f"release {current.text}: {unseen} unseen"])
+                    self._log(now, [f"release {current.text}: {unseen} {'fallen' if fallen else 'unseen'}"])
                 if unseen not in self._waiting_for:
                     self._waiting_for.add(unseen)
-                    self._say(now, f"waiting for {unseen}: I cannot see it")
+                    why = "it has fallen over; please stand it up" if fallen else "I cannot see it"
+                    self._say(now, f"waiting for {unseen}: {why}")
                 continue
             if winner is current:
                 continue

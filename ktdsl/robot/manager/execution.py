@@ -244,11 +244,12 @@ def run_task(
         teacher = SimulatedTeacher(world.model, world.data, lesson, seed=seed, base=base, coworker=helper)
     injector = FaultInjector(world, session.robot.perception, faults, seed=seed,
                              replies=session.robot.announcements) if faults else None
-    progress = ProgressWatch(session, coworker)
+    schedule = speech if speech is not None else SpeechSchedule()
+    progress = ProgressWatch(session, coworker, person_acts=lambda: not schedule.exhausted() or teacher is not None
+                             or (injector is not None and injector.will_say_again))
     limits = LimitWatch(world)
     expectations = [s for s in program.root.statements if isinstance(s, Expect)]
     judge = SuccessJudge(world, expectations)
-    schedule = speech if speech is not None else SpeechSchedule()
     recorder = RunRecorder(session)
     rounds: list[TeachingRound] = []
     known = {term_text(p.head) for p in ltm.learned_statements() if isinstance(p, Primitive)}

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ktdsl.robot.manager.session import Session
@@ -13,6 +15,12 @@ STALL_AFTER = 20.0
 """Sim s without progress after which a run is stopped (longer than any learned segment at kt run's speed)."""
 MOTION_STEP = 0.005
 """Progress (0 to 1) a playing motion must gain over its best so far to count as moving on."""
+WAITING_IN_VAIN = {
+    Mode.STOPPED: "stopped: `stop` was heard, and no `repeat` or `teach` came after it",
+    Mode.WAITING_FOR_TEACHING: "waiting to be taught, and no demonstration came (kt run --demo)",
+    Mode.TEACH: "teaching, and nobody guides the arm or says `done`",
+}
+"""Why a robot waiting for a person who has nothing left to say or show cannot move on."""
 
 
 class ProgressWatch:
@@ -20,11 +28,17 @@ class ProgressWatch:
 
     Progress is a state variable changing (a segment done, a rule's effect), a motion starting or
     advancing, and any time the robot waits for the person on purpose (stopped, teaching, asking for
-    help) or the scenario's person has steps left. It only reads the session.
+    help) while the person may still act, or the scenario's person has steps left. It only reads the session.
+
+    person_acts : whether the person still has something to say or show (speech lines not yet said, a
+        misheard line to say again, a demonstration to give); without it a robot waiting for the person
+        waits for ever (``stop`` said and ``repeat`` never heard) and is stalled like any other.
     """
 
-    def __init__(self, session: Session, coworker: SimulatedCoworker | None = None, limit: float = STALL_AFTER):
+    def __init__(self, session: Session, coworker: SimulatedCoworker | None = None, limit: float = STALL_AFTER,
+                 person_acts: Callable[[], bool] = lambda: True):
         self.session, self.coworker, self.limit = session, coworker, limit
+        self.person_acts = person_acts
         self.reason: str | None = None
         """Why the run stopped, once :meth:`stalled` returned True."""
         self._changes = 0
@@ -50,9 +64,10 @@ class ProgressWatch:
 
     def _moved_on(self) -> bool:
         s = self.session
-        # Stopped, taught, asking for help, or the scenario's person still to act: the person moves it on.
-        waiting_on_person = s.supervisor.mode is not Mode.EXECUTE or (self.coworker is not None
-                                                                       and not self.coworker.done)
+        # Stopped, taught or asking for help while the person may still act, or the scenario's person
+        # still to act: the person moves it on.
+        acting = self.coworker is not None and not self.coworker.done
+        waiting_on_person = acting or (s.supervisor.mode is not Mode.EXECUTE and self.person_acts())
         changed = self._changes != self._seen_changes
         self._seen_changes = self._changes
         motion = s.robot.motion()
@@ -66,6 +81,12 @@ class ProgressWatch:
     def _why(self) -> str:
         s = self.session
         supervisor = s.supervisor
+        if supervisor.mode is not Mode.EXECUTE:
+            return WAITING_IN_VAIN[supervisor.mode]
+        if supervisor.fallen:
+            names = ", ".join(sorted(supervisor.fallen))
+            return (f"waiting for {names}: it fell over when dropped, and nobody stood it up (its grasp was "
+                    "taught upright)")
         if supervisor.unseen:
             names = ", ".join(sorted(supervisor.unseen))
             return f"waiting for {names}: perception has not seen it since the wait began"

@@ -22,6 +22,7 @@ from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.robot.geometry.frames import reach_pose
 from ktdsl.robot.geometry.rotations import se3_to_pose
+from ktdsl.robot.judging.judges import KNOCKED_TILT
 from ktdsl.robot.learning.primitive_player import PrimitivePlayer, frame_pose_source, motion_done
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
@@ -46,6 +47,8 @@ with the object. Once the robot (arm, fingers, the object it holds) has touched 
 the motion, the goal stays latched."""
 UNSEEN_AFTER = 0.2
 """Sim s without a fresh sample of an object before the robot reports it occluded (6 perception samples)."""
+REST_SHIFT = 0.002
+"""m a dropped object may move between two perception samples and count as at rest (judged fallen or not)."""
 
 
 @dataclass(frozen=True)
@@ -115,6 +118,10 @@ class SimRobotManager:
         self._carried: str | None = None
         """The object last seen between the closed fingers, until the gripper opens: a slip drops it."""
         self._unseen: set[str] = set()
+        self._lost: dict[str, np.ndarray] = {}
+        """Objects dropped from the gripper and not grasped again, each with where perception last saw it."""
+        self._fallen: set[str] = set()
+        """Lost objects lying fallen over: the grasp taught on them upright cannot take them again."""
         self._arm_body_mask = np.zeros(world.model.nbody, dtype=bool)
         """Per body id: one of the arm's bodies, gripper and fingers included (what the robot touches things with)."""
         self._arm_body_mask[list(_subtree(world.model, self.arm.base_body_id))] = True
@@ -139,6 +146,7 @@ class SimRobotManager:
         if self.perception.update(self._held):
             self._held = self._grasped()
             self._notice_dropped()
+            self._notice_fallen()
             self._notice_unseen()
             self._notice_lifted()
             if self._segmenter is not None:
@@ -329,7 +337,27 @@ class SimRobotManager:
             return
         dropped, self._carried = self._carried, None
         self._events.append(Percept("dropped", dropped))
+        self._lost[dropped] = self.perception.pose(dropped).pos.copy()
         gripper.open()
+
+    def _notice_fallen(self) -> None:
+        """Report a dropped object once it lies fallen over at rest, and when it stands again (a person set it up)."""
+        for name, last in list(self._lost.items()):
+            if name == self._held:
+                del self._lost[name]
+                self._fallen.discard(name)
+                continue
+            pose = self.perception.pose(name)
+            self._lost[name] = pose.pos.copy()
+            if float(np.linalg.norm(pose.pos - last)) > REST_SHIFT:
+                continue  # still falling, rolling or carried: judged where it comes to rest
+            fallen = _up_axis_tilt(pose.quat) > KNOCKED_TILT
+            if fallen and name not in self._fallen:
+                self._fallen.add(name)
+                self._events.append(Percept("fallen", name))
+            elif not fallen and name in self._fallen:
+                self._fallen.discard(name)
+                self._events.append(Percept("upright", name))
 
     def _notice_unseen(self) -> None:
         """Report an object perception has had no fresh sample of for ``UNSEEN_AFTER`` s, and its return."""
@@ -454,6 +482,12 @@ class SimRobotManager:
 
     def _to_base(self, reference) -> CartesianReference:
         return CartesianReference.from_world(reference.pose, reference.twist, reference.accel, self._base_homogeneous)
+
+
+def _up_axis_tilt(quat: np.ndarray) -> float:
+    """The angle, rad, between the z axis of the orientation ``quat`` (wxyz) and the world's vertical."""
+    _, x, y, _ = quat
+    return float(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0)))
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> tuple[int, ...]:

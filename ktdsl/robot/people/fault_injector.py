@@ -104,6 +104,11 @@ class FaultInjector:
             self.world.data.xfrc_applied[self._hand, :3] += self._force
         return self._person_repeats(now)
 
+    @property
+    def will_say_again(self) -> bool:
+        """Whether a misheard line is still to be said again (the robot's answer awaited, or the pause after it)."""
+        return self._misheard is not None or self._repeat is not None
+
     def after_step(self) -> None:
         """Take the shove's force off again: the teacher's hand writes the same wrench each step."""
         if self._force.any():
@@ -113,6 +118,9 @@ class FaultInjector:
         """What the robot hears of ``speech``: with the mishear probability, a random word instead."""
         if self._mishear <= 0.0:
             return speech
+        # A person who says something new has moved on: a misheard line not yet said again is dropped
+        # (a `stop` said again after its `repeat` would stop the robot for good).
+        self._misheard, self._repeat = None, None
         draw, pick = self._rng.random(), int(self._rng.integers(len(MISHEARD_WORDS)))
         if draw >= self._mishear:
             return speech
