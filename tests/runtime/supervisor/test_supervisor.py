@@ -10,7 +10,7 @@ from ktdsl.grammar.program import load_program
 from ktdsl.grammar.writeback import render_learned, write_learned
 from ktdsl.runtime.dump import dump_json_text, dump_text
 from ktdsl.runtime.fake import FakeRobot, run
-from ktdsl.runtime.interface import ControlMode, Percept, SegmentKind
+from ktdsl.runtime.interface import ControlMode, GripperEvent, Percept, SegmentKind
 from ktdsl.runtime.ltm import LTM
 from ktdsl.runtime.supervisor import Mode, Supervisor
 from ktdsl.runtime.terms import term_text
@@ -167,6 +167,22 @@ def test_stop_then_repeat_restarts_the_interrupted_subtask():
     assert sup.mode is Mode.EXECUTE and robot.dispatched[stopped:] == ["foa4(cup)"]
     run(sup, robot, 30.0)
     assert sup.mode is Mode.DONE
+
+
+def test_repeat_after_the_grasp_closed_during_the_stop_goes_on_from_the_grasp():
+    # `stop` comes just after grip3(close) is dispatched; the fingers close anyway (the Robot Manager
+    # reports it), so water.taken holds. Going back to foa1(water) would reach for the bottle in the hand.
+    mem = teach_pouring()[0].ltm
+    closed = (3.2, GripperEvent("close", near="water", holding=None))
+    sup, robot = execute(mem, {"water": 0.3, "cup": 0.6}, [say(3.05, "stop"), closed, say(5.0, "repeat")], until=4.9)
+    assert robot.dispatched[-1] == "grip3(close)" and sup.mode is Mode.STOPPED
+    assert sup.state.get("water.taken")
+    stopped = len(robot.dispatched)
+    run(sup, robot, 5.1)
+    assert robot.dispatched[stopped:] == ["grip3(close)"]
+    assert robot.announcements[-1] == (5.0, "repeating: take(water) from grip3")
+    run(sup, robot, 30.0)
+    assert sup.mode is Mode.DONE and robot.dispatched[stopped + 1] == "foa4(cup)"
 
 
 def test_unknown_speech_is_reported_never_raised_and_cues_are_understood():
@@ -400,3 +416,20 @@ def test_a_motion_aimed_at_an_unseen_object_waits_and_says_so():
     assert [text for _, text in robot.announcements] == ["waiting for water: I cannot see it"]
     run(sup, robot, 2.2)
     assert robot.dispatched == ["foa1(water)"] and robot.announcements[-1][1] == "I see water again"
+
+
+def test_a_dropped_object_lying_fallen_over_is_waited_for_until_it_stands_again():
+    mem = teach_pouring()[0].ltm
+    mem.rules.append(rule("percept(dropped, Obj)", [], ["~Obj.taken", "hand.free"]))
+    events = [(4.3, Percept("dropped", "water")), (4.6, Percept("fallen", "water")), (8.0, Percept("upright", "water"))]
+    sup, robot = execute(mem, {"water": 0.3, "cup": 0.6}, events, until=4.5)
+    assert robot.dispatched[-1] == "foa1(water)"
+    run(sup, robot, 7.9)
+    # The taught grasp is not tried on a bottle lying on its side: the reach is given up and the arm holds.
+    assert robot.dispatched[-1] == "foa1(water)" and robot.dispatched.count("foa1(water)") == 2
+    assert robot.announcements[-1] == (4.6, "waiting for water: it has fallen over; please stand it up")
+    assert robot.modes[-1][1] is ControlMode.HOLD
+    run(sup, robot, 8.2)
+    assert robot.announcements[-1][1] == "water stands again" and robot.dispatched.count("foa1(water)") == 3
+    run(sup, robot, 40.0)
+    assert sup.mode is Mode.DONE
