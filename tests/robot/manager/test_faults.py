@@ -19,6 +19,7 @@ from ktdsl.robot.manager.execution import run_task
 from ktdsl.robot.manager.teaching import write_back
 from ktdsl.robot.people.fault_injector import MISHEARD_WORDS, FaultInjector
 from ktdsl.robot.people.fault_script import parse_faults
+from ktdsl.robot.people.speech_input import SpeechSchedule, parse_lines
 from ktdsl.robot.sim.perception import Perception
 from ktdsl.robot.sim.world import build_world
 from ktdsl.runtime.interface import Speech
@@ -92,6 +93,13 @@ def test_an_occluded_target_makes_the_robot_say_it_waits_then_the_run_stops_with
 
 
 @pytest.mark.slow
+def test_a_stop_that_no_repeat_follows_stops_the_run_after_20_s_and_says_why(pour: Path) -> None:
+    report = run_task(pour, seed=0, max_time=40.0, speech=SpeechSchedule(parse_lines(["@1.5 stop"])[0]))
+    assert report.stalled == "no progress for 20 s: stopped: `stop` was heard, and no `repeat` or `teach` came after it"
+    assert not report.success and 21.0 < report.sim_time_s < 22.0
+
+
+@pytest.mark.slow
 def test_a_shove_pushes_the_hand_aside_while_it_lasts(pour: Path) -> None:
     def tcp_y(fault_lines: str) -> tuple[np.ndarray, np.ndarray]:
         times, ys = [], []
@@ -148,6 +156,28 @@ def test_mishearing_is_seeded_and_never_another_command(kitchen) -> None:
     again = FaultInjector(world, perception, faults("mishear 1"), seed=3)
     assert [again.hear(said).text for _ in range(8)] == heard
     assert never.hear(said) is said
+
+
+def test_a_misheard_line_is_not_said_again_once_the_person_said_a_newer_one() -> None:
+    # The person says `stop`, misheard; before saying it again they say `repeat`, heard: a `stop` said
+    # again after it would stop the robot with nobody left to let it go on (seed 2 draws just that).
+    from ktdsl.robot.manager.robot_manager import Announcement
+
+    world = build_world(SCENE, seed=0, particles=False)
+    replies: list[Announcement] = []
+    person = FaultInjector(world, Perception(world), faults("mishear 0.5"), seed=2, replies=replies)
+    said_again: list[str] = []
+    for step in range(300):  # 3 s at 10 ms
+        world.data.time = 0.01 * step
+        if step == 10:
+            heard = person.hear(Speech("stop", ("stop",)))
+            assert heard.text in MISHEARD_WORDS
+            replies.append(Announcement(world.data.time, f"I did not understand {heard.text!r}"))
+        if step == 80:  # 0.7 s later, before the 1 s after which `stop` would be said again
+            assert person.will_say_again
+            assert person.hear(Speech("repeat", ("repeat",))).text == "repeat"
+        said_again += [line.text for line in person.before_step()]
+    assert said_again == [] and not person.will_say_again
 
 
 def test_an_object_that_looks_lifted_at_the_first_sample_is_aimed_at_where_it_stood() -> None:
