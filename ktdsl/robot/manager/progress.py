@@ -102,4 +102,12 @@ class ProgressWatch:
                    and node.parent is not None and wm.enabled[node.parent.id]]
         if blocked:
             return "nothing can run: " + "; ".join(blocked)
+        # A subtask whose every segment ran while its effect never came about (a grasp that closed on
+        # nothing, a release of nothing held) has nothing left to run.
+        spent = [f"{node.text} ran all its segments, but {node.effect.text} does not hold" for node in wm
+                 if node.kind is NodeKind.ABSTRACT and node.effect is not None and wm.alive[node.id]
+                 and not wm.accomplished[node.id] and not wm.effect_holds(node)
+                 and all(wm.accomplished[c.id] for c in node.children if c.kind is NodeKind.SEGMENT)]
+        if spent:
+            return "nothing can run: " + "; ".join(spent)
         return "nothing can run, and no subtask is waiting for a condition"

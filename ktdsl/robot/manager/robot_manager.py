@@ -337,7 +337,7 @@ class SimRobotManager:
             return
         dropped, self._carried = self._carried, None
         self._events.append(Percept("dropped", dropped))
-        self._lost[dropped] = self.perception.pose(dropped).pos.copy()
+        self._lost[dropped] = np.full(3, np.inf)  # judged from the next sample on: now it is still falling
         gripper.open()
 
     def _notice_fallen(self) -> None:
