@@ -83,6 +83,16 @@ def test_a_slip_drops_the_bottle_and_take_is_allocated_again(pour: Path) -> None
 
 
 @pytest.mark.slow
+def test_a_bottle_dropped_mid_pour_lies_fallen_over_and_the_robot_waits_instead_of_grasping_it(pour: Path) -> None:
+    # Dropped while tipped over the cup, the bottle ends on its side: the grasp taught on it upright would
+    # close on nothing and the pour after it pour nothing, so the reach is given up and the robot says why.
+    report = run_task(pour, seed=0, max_time=15.0, faults=faults("slip at 12.0"))
+    said = [a.text for a in report.announcements]
+    assert said[:2] == ["I lost water: take(water) again", "waiting for water: it has fallen over; please stand it up"]
+    assert next(a.time for a in report.announcements if a.text.startswith("waiting")) < 13.0
+
+
+@pytest.mark.slow
 def test_an_occluded_target_makes_the_robot_say_it_waits_then_the_run_stops_without_progress(pour: Path) -> None:
     report = run_task(pour, seed=0, max_time=40.0, faults=faults("occlude water from 1.0 for 60"))
     said = [(round(a.time, 1), a.text) for a in report.announcements]
