@@ -121,6 +121,8 @@ class SimRobotManager:
         self._lost: dict[str, np.ndarray] = {}
         """Objects dropped from the gripper and not grasped again, each with where perception last saw it."""
         self._fallen: set[str] = set()
+        self._resume_posture: np.ndarray | None = None
+        """The null-space posture the execution had when the arm last went from executing to holding."""
         """Lost objects lying fallen over: the grasp taught on them upright cannot take them again."""
         self._arm_body_mask = np.zeros(world.model.nbody, dtype=bool)
         """Per body id: one of the arm's bodies, gripper and fingers included (what the robot touches things with)."""
@@ -159,7 +161,7 @@ class SimRobotManager:
             self.control.track(self._to_base(self._levelling.step(self.dt)))
             if self._levelling.done:
                 self._levelling = None
-                self.control.switch(ControlMode.HOLD, self.now(), arm.q, arm.dq)
+                self._switch_control(ControlMode.HOLD)
         arm.apply(self.control.torque(float(data.time), arm.q, arm.dq))
         self._settle_gripper()
         mujoco.mj_step(self.world.model, data)
@@ -198,7 +200,7 @@ class SimRobotManager:
             self._close_segmentation()
         if mode is ControlMode.HOLD:
             self._player, self._motion = None, None
-        self.control.switch(mode, self.now(), self.arm.q, self.arm.dq)
+        self._switch_control(mode)
 
     def dispatch(self, name: str, primitive: Primitive) -> None:
         self._levelling, self._finishing_pour = None, False
@@ -208,7 +210,7 @@ class SimRobotManager:
             self._command_gripper(primitive.command, name=name)
             return
         if self.control.mode is not ControlMode.EXECUTE:
-            self.control.switch(ControlMode.EXECUTE, self.now(), self.arm.q, self.arm.dq)
+            self._switch_control(ControlMode.EXECUTE)
         frame = primitive.frame
         if frame != "world" and frame not in self.world.objects:
             raise RobotError(f"primitive {name} is in the frame of {frame!r}; objects: {', '.join(self.world.objects)}")
@@ -433,7 +435,7 @@ class SimRobotManager:
         if plan is BeforeHold.NOTHING:
             self._finishing_pour = False
             self._player, self._motion = None, None
-            self.control.switch(ControlMode.HOLD, self.now(), self.arm.q, self.arm.dq)
+            self._switch_control(ControlMode.HOLD)
         elif ended:
             self._finishing_pour = False
             self._start_levelling()
@@ -479,6 +481,24 @@ class SimRobotManager:
         self._pending_gripper = None
         self._gripper_done = pending.name
         self._events.append(GripperEvent(pending.command, near=pending.near, holding=pending.holding))
+
+    def _switch_control(self, mode: ControlMode) -> None:
+        """Change the control law; an execution resumed after a hold gets back the posture it had before.
+
+        A switch into an impedance mode takes the joints as they are for the null-space posture. Without
+        this, after a stop and ``repeat`` (or a wait for an unseen object) the arm would prefer wherever it
+        happened to stop, the hand low by the bottle, for the rest of the run, and later motions would take
+        other arm configurations than the same run without the stop (coffee's far reach for the jar then
+        swung the wrist into its joint stops and the jar knocked the spoon over). Teaching starts afresh.
+        """
+        before = self.control.mode
+        if before is ControlMode.EXECUTE and mode is ControlMode.HOLD:
+            self._resume_posture = self.control.impedance.posture.copy()
+        elif mode is ControlMode.TEACH:
+            self._resume_posture = None
+        self.control.switch(mode, self.now(), self.arm.q, self.arm.dq)
+        if before is ControlMode.HOLD and mode is ControlMode.EXECUTE and self._resume_posture is not None:
+            self.control.impedance.posture = self._resume_posture
 
     def _to_base(self, reference) -> CartesianReference:
         return CartesianReference.from_world(reference.pose, reference.twist, reference.accel, self._base_homogeneous)
