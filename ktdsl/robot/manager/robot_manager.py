@@ -22,6 +22,7 @@ from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.robot.geometry.frames import reach_pose, yaw_of
 from ktdsl.robot.geometry.rotations import quat_to_matrix, se3_to_pose
+from ktdsl.robot.judging.judges import KNOCKED_TILT
 from ktdsl.robot.learning.primitive_player import PrimitivePlayer, SetDownFn, frame_pose_source, motion_done
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
@@ -48,6 +49,8 @@ with the object. Once the robot (arm, fingers, the object it holds) has touched 
 the motion, the goal stays latched."""
 UNSEEN_AFTER = 0.2
 """Sim s without a fresh sample of an object before the robot reports it occluded (6 perception samples)."""
+REST_SHIFT = 0.002
+"""m a dropped object may move between two perception samples and count as at rest (judged fallen or not)."""
 
 
 @dataclass(frozen=True)
@@ -117,6 +120,12 @@ class SimRobotManager:
         self._carried: str | None = None
         """The object last seen between the closed fingers, until the gripper opens: a slip drops it."""
         self._unseen: set[str] = set()
+        self._lost: dict[str, np.ndarray] = {}
+        """Objects dropped from the gripper and not grasped again, each with where perception last saw it."""
+        self._fallen: set[str] = set()
+        self._resume_posture: np.ndarray | None = None
+        """The null-space posture the execution had when the arm last went from executing to holding."""
+        """Lost objects lying fallen over: the grasp taught on them upright cannot take them again."""
         self._arm_body_mask = np.zeros(world.model.nbody, dtype=bool)
         """Per body id: one of the arm's bodies, gripper and fingers included (what the robot touches things with)."""
         self._arm_body_mask[list(_subtree(world.model, self.arm.base_body_id))] = True
@@ -143,6 +152,7 @@ class SimRobotManager:
         if self.perception.update(self._held):
             self._held = self._grasped()
             self._notice_dropped()
+            self._notice_fallen()
             self._notice_unseen()
             self._notice_lifted()
             if self._segmenter is not None:
@@ -155,7 +165,7 @@ class SimRobotManager:
             self.control.track(self._to_base(self._levelling.step(self.dt)))
             if self._levelling.done:
                 self._levelling = None
-                self.control.switch(ControlMode.HOLD, self.now(), arm.q, arm.dq)
+                self._switch_control(ControlMode.HOLD)
         arm.apply(self.control.torque(float(data.time), arm.q, arm.dq))
         self._settle_gripper()
         mujoco.mj_step(self.world.model, data)
@@ -194,7 +204,7 @@ class SimRobotManager:
             self._close_segmentation()
         if mode is ControlMode.HOLD:
             self._player, self._motion = None, None
-        self.control.switch(mode, self.now(), self.arm.q, self.arm.dq)
+        self._switch_control(mode)
 
     def dispatch(self, name: str, primitive: Primitive) -> None:
         self._levelling, self._finishing_pour = None, False
@@ -204,7 +214,7 @@ class SimRobotManager:
             self._command_gripper(primitive.command, name=name)
             return
         if self.control.mode is not ControlMode.EXECUTE:
-            self.control.switch(ControlMode.EXECUTE, self.now(), self.arm.q, self.arm.dq)
+            self._switch_control(ControlMode.EXECUTE)
         frame = primitive.frame
         if frame != "world" and frame not in self.world.objects:
             raise RobotError(f"primitive {name} is in the frame of {frame!r}; objects: {', '.join(self.world.objects)}")
@@ -334,7 +344,27 @@ class SimRobotManager:
             return
         dropped, self._carried = self._carried, None
         self._events.append(Percept("dropped", dropped))
+        self._lost[dropped] = np.full(3, np.inf)  # judged from the next sample on: now it is still falling
         gripper.open()
+
+    def _notice_fallen(self) -> None:
+        """Report a dropped object once it lies fallen over at rest, and when it stands again (a person set it up)."""
+        for name, last in list(self._lost.items()):
+            if name == self._held:
+                del self._lost[name]
+                self._fallen.discard(name)
+                continue
+            pose = self.perception.pose(name)
+            self._lost[name] = pose.pos.copy()
+            if float(np.linalg.norm(pose.pos - last)) > REST_SHIFT:
+                continue  # still falling, rolling or carried: judged where it comes to rest
+            fallen = _up_axis_tilt(pose.quat) > KNOCKED_TILT
+            if fallen and name not in self._fallen:
+                self._fallen.add(name)
+                self._events.append(Percept("fallen", name))
+            elif not fallen and name in self._fallen:
+                self._fallen.discard(name)
+                self._events.append(Percept("upright", name))
 
     def _notice_unseen(self) -> None:
         """Report an object perception has had no fresh sample of for ``UNSEEN_AFTER`` s, and its return."""
@@ -440,7 +470,7 @@ class SimRobotManager:
         if plan is BeforeHold.NOTHING:
             self._finishing_pour = False
             self._player, self._motion = None, None
-            self.control.switch(ControlMode.HOLD, self.now(), self.arm.q, self.arm.dq)
+            self._switch_control(ControlMode.HOLD)
         elif ended:
             self._finishing_pour = False
             self._start_levelling()
@@ -487,6 +517,24 @@ class SimRobotManager:
         self._gripper_done = pending.name
         self._events.append(GripperEvent(pending.command, near=pending.near, holding=pending.holding))
 
+    def _switch_control(self, mode: ControlMode) -> None:
+        """Change the control law; an execution resumed after a hold gets back the posture it had before.
+
+        A switch into an impedance mode takes the joints as they are for the null-space posture. Without
+        this, after a stop and ``repeat`` (or a wait for an unseen object) the arm would prefer wherever it
+        happened to stop, the hand low by the bottle, for the rest of the run, and later motions would take
+        other arm configurations than the same run without the stop (coffee's far reach for the jar then
+        swung the wrist into its joint stops and the jar knocked the spoon over). Teaching starts afresh.
+        """
+        before = self.control.mode
+        if before is ControlMode.EXECUTE and mode is ControlMode.HOLD:
+            self._resume_posture = self.control.impedance.posture.copy()
+        elif mode is ControlMode.TEACH:
+            self._resume_posture = None
+        self.control.switch(mode, self.now(), self.arm.q, self.arm.dq)
+        if before is ControlMode.HOLD and mode is ControlMode.EXECUTE and self._resume_posture is not None:
+            self.control.impedance.posture = self._resume_posture
+
     def _to_base(self, reference) -> CartesianReference:
         return CartesianReference.from_world(reference.pose, reference.twist, reference.accel, self._base_homogeneous)
 
@@ -494,6 +542,12 @@ class SimRobotManager:
 def _riding(position: np.ndarray, carried: np.ndarray, radius: float) -> bool:
     """Whether an object at ``position`` (3,) stands on or in the carried one at ``carried`` (3,) of ``radius``."""
     return float(np.linalg.norm(position[:2] - carried[:2])) < radius and float(position[2]) > float(carried[2])
+
+
+def _up_axis_tilt(quat: np.ndarray) -> float:
+    """The angle, rad, between the z axis of the orientation ``quat`` (wxyz) and the world's vertical."""
+    _, x, y, _ = quat
+    return float(np.arccos(np.clip(1.0 - 2.0 * (x * x + y * y), -1.0, 1.0)))
 
 
 def _subtree(model: mujoco.MjModel, root: int) -> tuple[int, ...]:
