@@ -173,6 +173,7 @@ def _execution(report) -> dict:
         "subtasks_s": {s.name: s.end - s.start for s in report.subtasks if s.start is not None and s.end is not None},
         "subtask_success": {s.name: s.success for s in report.subtasks},
         "verdicts": {v.name: v.passed for v in report.verdicts},
+        "limits": None if report.limits is None else report.limits.to_json(),
     }
 
 
