@@ -27,6 +27,10 @@ def test_coffee_taught_once_runs_to_success_on_another_placement(tmp_path):
     assert report.success, [(v.name, v.detail) for v in report.verdicts]
     assert verdicts["poured(water, cup)"].value >= 0.8 and verdicts["poured(coffee, cup)"].value >= 0.8
     assert report.sim_time_s < taught.teaching_time
+    # The jar's grasp and the spoon's quarter turn keep the LWR's wrist off its singularity, so no joint reaches
+    # the end of its range and no motor saturates (the old grasp and half turn drove a7 past its 170-degree stop).
+    assert report.limits is not None and not report.limits.exceeded, report.limits.render()
+    assert report.limits.peak_torque_ratio < 1.0, report.limits.render()
     # use(spoon) waits for both ingredients; the two add(...) ran in whichever order attention chose.
     ended = {s.name: s.end for s in report.subtasks}
     started = {s.name: s.start for s in report.subtasks}
@@ -40,6 +44,7 @@ def test_incremental_teaching_one_subtask_at_a_time_in_one_session(tmp_path):
     task = tmp_path / "tasks" / "coffee.kt"
     report = run_task(task, seed=0, max_time=300.0, demo=tmp_path / "tasks" / "coffee_incremental.demo")
     assert report.success, [(v.name, v.detail) for v in report.verdicts]
+    assert report.limits is not None and not report.limits.exceeded, report.limits.render()
     rounds = report.teaching_rounds
     assert len(rounds) == 3
     assert all(a < b for a, b in rounds) and all(b1 <= a2 for (_, b1), (a2, _) in zip(rounds, rounds[1:], strict=False))
