@@ -154,20 +154,16 @@ class Supervisor:
 
     def _percept(self, percept: Percept, now: float) -> None:
         """What perception noticed: the world rules read it; a drop or an occlusion also changes what runs."""
-        if percept.predicate == "occluded":
-            self.unseen.add(percept.subject)
-        elif percept.predicate == "visible":
-            self.unseen.discard(percept.subject)
+        waits = {"occluded": self.unseen, "fallen": self.fallen}
+        ends = {"visible": (self.unseen, "I see {} again"), "upright": (self.fallen, "{} stands again")}
+        if percept.predicate in waits:
+            waits[percept.predicate].add(percept.subject)
+        elif percept.predicate in ends:
+            waited_for, answer = ends[percept.predicate]
+            waited_for.discard(percept.subject)
             if percept.subject in self._waiting_for:
                 self._waiting_for.discard(percept.subject)
-                self._say(now, f"I see {percept.subject} again")
-        elif percept.predicate == "fallen":
-            self.fallen.add(percept.subject)
-        elif percept.predicate == "upright":
-            self.fallen.discard(percept.subject)
-            if percept.subject in self._waiting_for:
-                self._waiting_for.discard(percept.subject)
-                self._say(now, f"{percept.subject} stands again")
+                self._say(now, answer.format(percept.subject))
         dropped = percept.predicate == "dropped"
         held = [node for node in self.wm if dropped and node.parent is not None and node is not self.wm.task
                 and node.kind is not NodeKind.SEGMENT and self.wm.alive[node.id]

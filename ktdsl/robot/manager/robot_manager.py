@@ -288,12 +288,7 @@ class SimRobotManager:
                 continue
             rest = self._rest_height.setdefault(name, height)
             lifted = height > rest + LIFTED_HEIGHT
-            if lifted and name not in self._away:
-                self._away.add(name)
-                self._events.append(Percept("lifted", name))
-            elif not lifted and name in self._away:
-                self._away.discard(name)
-                self._events.append(Percept("returned", name))
+            self._report_change(self._away, name, lifted, "lifted", "returned")
             if not lifted:
                 self._resting_pose[name] = np.concatenate([pose.pos, pose.quat])
 
@@ -353,13 +348,16 @@ class SimRobotManager:
             self._lost[name] = pose.pos.copy()
             if float(np.linalg.norm(pose.pos - last)) > REST_SHIFT:
                 continue  # still falling, rolling or carried: judged where it comes to rest
-            fallen = _up_axis_tilt(pose.quat) > KNOCKED_TILT
-            if fallen and name not in self._fallen:
-                self._fallen.add(name)
-                self._events.append(Percept("fallen", name))
-            elif not fallen and name in self._fallen:
-                self._fallen.discard(name)
-                self._events.append(Percept("upright", name))
+            self._report_change(self._fallen, name, _up_axis_tilt(pose.quat) > KNOCKED_TILT, "fallen", "upright")
+
+    def _report_change(self, members: set[str], name: str, holds: bool, began: str, ended: str) -> None:
+        """Keep ``name`` in ``members`` while ``holds``; a change is reported as the percept ``began`` or ``ended``."""
+        if holds and name not in members:
+            members.add(name)
+            self._events.append(Percept(began, name))
+        elif not holds and name in members:
+            members.discard(name)
+            self._events.append(Percept(ended, name))
 
     def _notice_unseen(self) -> None:
         """Report an object perception has had no fresh sample of for ``UNSEEN_AFTER`` s, and its return."""
