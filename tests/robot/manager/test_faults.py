@@ -209,3 +209,29 @@ def test_an_object_that_looks_lifted_at_the_first_sample_is_aimed_at_where_it_st
         robot.step()
     assert "water" not in robot.distances()
     np.testing.assert_allclose(robot.motion_goal()[1][:3], stood + [0.0, 0.0, 0.2], atol=1e-9)
+
+
+def test_after_a_hold_the_execution_gets_back_the_posture_it_had_before() -> None:
+    # A stop and repeat: without it the arm would prefer the joints where it stopped for the rest of the run.
+    from ktdsl.grammar.model import Atom, Primitive
+    from ktdsl.grammar.params import Params
+    from ktdsl.robot.manager.robot_manager import SimRobotManager
+    from ktdsl.runtime.interface import ControlMode
+
+    world = build_world(SCENE, seed=0, particles=False)
+    robot = SimRobotManager(world, Params())
+    robot.set_mode(ControlMode.HOLD)
+    robot.set_mode(ControlMode.EXECUTE)
+    started = robot.control.impedance.posture.copy()
+    robot.dispatch("reach", Primitive(head=Atom(name="reach"), motion="linear", frame="water",
+                                      goal=(0.0, 0.0, 0.2, 1.0, 0.0, 0.0, 0.0)))
+    for _ in range(500):
+        robot.step()
+    robot.set_mode(ControlMode.HOLD)  # stop
+    stopped = robot.arm.q.copy()
+    assert np.abs(stopped - started).max() > 0.05  # the reach moved the joints
+    np.testing.assert_array_equal(robot.control.impedance.posture, stopped)  # holding still where it stopped
+    for _ in range(100):
+        robot.step()
+    robot.set_mode(ControlMode.EXECUTE)  # repeat
+    np.testing.assert_array_equal(robot.control.impedance.posture, started)
