@@ -2,9 +2,9 @@
 
 Each step re-reads the pose of the primitive's frame object, so goals stored in the object's frame are
 re-referred to the world at every step and a moved object is still reached. A ``dmp`` primitive runs
-its pose DMP in world coordinates with the goal, the start term and the forcing term turned in from the
-object's goal frame at every step (the same as running it in that frame, but a move of the object bends
-the path onto the moved one instead of making it jump), with speed-up factor ``τ = speed``; a ``linear``
+its pose DMP in world coordinates with the goal and the forcing term turned in from the object's goal
+frame at every step (the same as running it in that frame, but a move of the object bends the path
+instead of making it jump), with speed-up factor ``τ = speed``; a ``linear``
 primitive runs :class:`~ktdsl.robot.learning.linear_ds.LinearDS` at ``Params.exec_speed``.
 A goal that would set the held object down on or against another one is moved clear (set_down.py).
 """
@@ -98,8 +98,6 @@ class _GoalFrame(NamedTuple):
     frame: Frame
     goal: np.ndarray
     """The goal pose (7,) in the world."""
-    start: np.ndarray
-    """Where the motion started (7,), moved with the frame since (a DMP's start term follows its object too)."""
     target: PoseTarget | None
     """A DMP's goal terms; None for a linear primitive."""
     shift: np.ndarray | None
@@ -160,8 +158,6 @@ class PrimitivePlayer:
         self._shifted: tuple[float, _GoalFrame, np.ndarray, PoseTarget | None] | None = None
         """Blend, goal frame, shifted goal and DMP target of the latest shifted step (reused while equal)."""
         self._goal_frame: _GoalFrame | None = None
-        self._first_frame: Frame | None = None
-        """The goal frame at the first step: the start is re-referred from it when the frame moves."""
 
     def _now(self) -> _GoalFrame:
         """The goal frame now, with what follows from it.
@@ -174,17 +170,11 @@ class PrimitivePlayer:
         if self._goal_frame is None or self._goal_frame.key != key:
             frame = Frame.world() if pose is None else Frame.of_object(pose)
             goal = frame.pose_to_world(self._goal_local)
-            if self._first_frame is None:
-                self._first_frame, start = frame, self._start
-            else:
-                # A moved object takes the whole taught path with it (a pour beside the pushed cup), not only
-                # its end: the DMP's state stays where it is and bends towards the moved path.
-                start = frame.pose_to_world(self._first_frame.pose_to_frame(self._start))
-            target = None if self._dmp is None else self._dmp.target(start, goal)
+            target = None if self._dmp is None else self._dmp.target(self._start, goal)
             shift = None if self._set_down is None else np.asarray(self._set_down(goal), dtype=float)
             if shift is not None and not shift.any():
                 shift = None
-            self._goal_frame = _GoalFrame(key, frame, goal, start, target, shift)
+            self._goal_frame = _GoalFrame(key, frame, goal, target, shift)
         return self._goal_frame
 
     def _shifted_goal(self, now: _GoalFrame) -> tuple[np.ndarray, PoseTarget | None]:
@@ -204,7 +194,7 @@ class PrimitivePlayer:
             return cached[2], cached[3]
         goal = now.goal.copy()
         goal[:3] += weight * now.shift
-        target = None if self._dmp is None else self._dmp.target(now.start, goal)
+        target = None if self._dmp is None else self._dmp.target(self._start, goal)
         self._shifted = (weight, now, goal, target)
         return goal, target
 

@@ -137,18 +137,3 @@ def pouring_demo(transform=None, held_delay=0, graze=False, noise=0.0) -> Demo:
             demo.commands.append((t + 0.5 / RATE, event))
             pending = "water" if event == "close" else "release"
     return demo
-
-
-def pour_and_set_down():
-    """A ``dmp`` primitive in the cup's frame: carry in beside the cup in 3 s, stay there 3 s (the pour), then
-    go back 30 cm and down in 3 s; upright throughout."""
-    from ktdsl.grammar.model import Atom, Compound
-    from ktdsl.robot.learning.pose_dmp import PoseDMP
-
-    t = np.linspace(0.0, 9.0, 451)
-    start, beside, back = np.array([0.10, 0.30, 0.20]), np.array([0.10, 0.0, 0.20]), np.array([0.10, 0.30, 0.08])
-    phase_in = minimum_jerk(np.clip(t / 3.0, 0.0, 1.0))[:, None]
-    phase_back = minimum_jerk(np.clip((t - 6.0) / 3.0, 0.0, 1.0))[:, None]
-    p = start + (beside - start) * phase_in + (back - beside) * phase_back
-    poses = np.hstack([p, np.tile([1.0, 0.0, 0.0, 0.0], (len(t), 1))])
-    return PoseDMP.fit(t, poses).to_primitive(Compound(functor="noa5", args=(Atom(name="cup"),)), frame="cup")

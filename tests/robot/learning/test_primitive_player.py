@@ -3,19 +3,7 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-from dmp_demos import (
-    CUP,
-    DOWN,
-    HOME,
-    RATE,
-    curve,
-    minimum_jerk,
-    orientations,
-    pose,
-    pour_and_set_down,
-    pouring_demo,
-    rms,
-)
+from dmp_demos import CUP, DOWN, HOME, RATE, curve, minimum_jerk, orientations, pose, pouring_demo, rms
 
 from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Atom, Compound, Primitive
@@ -277,24 +265,3 @@ def test_progress_is_the_share_of_a_dmps_duration_and_of_a_linear_motions_way():
         player.step(DT)
         shares.append(player.progress)
     assert shares[-1] == pytest.approx(1.0, abs=1e-3) and np.all(np.diff(shares) >= -1e-9)
-
-
-def test_a_cup_pushed_early_takes_the_whole_pour_with_it():
-    # The cup is knocked 10 cm as the bottle sets off: the pour, 3 s later, is beside the moved cup as taught
-    # (were only the goal to follow it, the pour would fall short by the DMP's phase at the pour).
-    primitive = pour_and_set_down()
-    cup = {"pose": np.array([0.6, 0.0, 0.75, 1.0, 0.0, 0.0, 0.0])}
-    start = np.concatenate([cup["pose"][:3] + np.array(primitive.start[:3]), [1.0, 0.0, 0.0, 0.0]])
-    player = PrimitivePlayer(primitive, lambda: cup["pose"], start, Params())
-    knock = np.array([0.07, -0.07, 0.0])
-
-    def push(k):
-        if k == int(round(0.5 / DT)):
-            cup["pose"] = cup["pose"] + np.concatenate([knock, np.zeros(4)])
-
-    refs, _ = play(player, 5.0, push)
-    still = PrimitivePlayer(primitive, lambda: np.array([0.6, 0.0, 0.75, 1.0, 0.0, 0.0, 0.0]), start, Params())
-    plain, _ = play(still, 5.0)
-    pour = slice(int(round(3.5 / DT)), int(round(5.0 / DT)))
-    moved = np.array([r.pose[:3] for r in refs[pour]]) - np.array([r.pose[:3] for r in plain[pour]])
-    assert np.abs(moved - knock).max() < 0.005

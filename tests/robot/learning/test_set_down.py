@@ -1,6 +1,7 @@
 import numpy as np
-from dmp_demos import pour_and_set_down
+from dmp_demos import minimum_jerk
 
+from ktdsl.grammar.model import Atom, Compound
 from ktdsl.grammar.params import Params
 from ktdsl.robot.learning.pose_dmp import PoseDMP
 from ktdsl.robot.learning.primitive_player import PrimitivePlayer
@@ -20,6 +21,7 @@ BOTTLE = 0.035
 """The held bottle's footprint radius, m."""
 TEA_BOX = np.array([[0.0, 0.0, 0.025, 0.02, 0.0]])
 """A 5 x 4 cm box, as sim.placement.table_footprints gives it."""
+HEAD = Compound(functor="noa5", args=(Atom(name="cup"),))
 UPRIGHT = np.array([1.0, 0.0, 0.0, 0.0])
 
 
@@ -51,6 +53,23 @@ def test_a_place_boxed_in_is_kept_as_taught():
     ring = [Obstacle(TEA_BOX, SEARCH_RADIUS * np.array([np.cos(a), np.sin(a)]), a) for a in np.linspace(0, 6, 24)]
     crowded = ring + [Obstacle(TEA_BOX, np.zeros(2), 0.0)]
     assert not clear_offset(np.zeros(2), BOTTLE, crowded).any()
+
+
+def pour_and_set_down():
+    """In the cup's frame: carry in beside the cup, stay there (the pour), then go back 30 cm and down."""
+    t = np.linspace(0.0, 9.0, 451)
+    beside, back = np.array([0.10, 0.0, 0.20]), np.array([0.10, 0.30, 0.08])
+    start = np.array([0.10, 0.30, 0.20])
+    p = np.empty((len(t), 3))
+    for i, ti in enumerate(t):
+        if ti < 3.0:
+            p[i] = start + (beside - start) * minimum_jerk(np.array([ti / 3.0]))[0]
+        elif ti < 6.0:
+            p[i] = beside
+        else:
+            p[i] = beside + (back - beside) * minimum_jerk(np.array([(ti - 6.0) / 3.0]))[0]
+    poses = np.hstack([p, np.tile(UPRIGHT, (len(t), 1))])
+    return PoseDMP.fit(t, poses).to_primitive(HEAD, frame="cup")
 
 
 def test_a_pour_leaves_its_cup_once_it_heads_back():
