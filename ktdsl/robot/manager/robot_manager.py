@@ -123,9 +123,9 @@ class SimRobotManager:
         self._lost: dict[str, np.ndarray] = {}
         """Objects dropped from the gripper and not grasped again, each with where perception last saw it."""
         self._fallen: set[str] = set()
+        """Lost objects lying fallen over: the grasp taught on them upright cannot take them again."""
         self._resume_posture: np.ndarray | None = None
         """The null-space posture the execution had when the arm last went from executing to holding."""
-        """Lost objects lying fallen over: the grasp taught on them upright cannot take them again."""
         self._arm_body_mask = np.zeros(world.model.nbody, dtype=bool)
         """Per body id: one of the arm's bodies, gripper and fingers included (what the robot touches things with)."""
         self._arm_body_mask[list(_subtree(world.model, self.arm.base_body_id))] = True
