@@ -6,7 +6,8 @@ its pose DMP in world coordinates with the goal and the forcing term turned in f
 frame at every step (the same as running it in that frame, but a move of the object bends the path
 instead of making it jump), with speed-up factor ``τ = speed``; a ``linear``
 primitive runs :class:`~ktdsl.robot.learning.linear_ds.LinearDS` at ``Params.exec_speed``.
-A goal that would set the held object down on or against another one is moved clear (set_down.py).
+A goal that would set the held object down on or against another one is moved clear (set_down.py), and a
+linear motion keeps its wrist centre where the elbow can follow it (wrist_clearance.py).
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from ktdsl.robot.geometry.vectors import norm
 from ktdsl.robot.learning.linear_ds import LinearDS, LinearDSState
 from ktdsl.robot.learning.pose_dmp import PoseDMP, PoseDMPState, PoseTarget
 from ktdsl.robot.learning.set_down import blend, leaving_fraction
+from ktdsl.robot.learning.wrist_clearance import WristClearance
 
 ORIENTATION_TOLERANCE = 0.05
 """Orientation error under which a segment may be done, rad (about 3°)."""
@@ -120,12 +122,15 @@ class PrimitivePlayer:
         speed: float = 1.0,
         tcp_twist_now: ArrayLike | None = None,
         set_down: SetDownFn | None = None,
+        wrist_clearance: WristClearance | None = None,
     ):
         """Start from ``tcp_pose_now`` (7,) moving at ``tcp_twist_now`` (6,) (default at rest).
 
         ``speed`` is τ for DMPs (> 1 is faster than taught). Starting from the arm's own velocity keeps the
         reference continuous when a primitive pre-empts another mid-motion. ``set_down`` is asked each time
         the goal frame moves; a DMP blends its shift in once its path leaves its frame object (set_down.py).
+        ``wrist_clearance``: the ball round the shoulder a linear motion's wrist centre stays out of (None: no
+        such limit; DMPs replay the teacher's own path and ignore it).
         """
         self.params = params or Params()
         self.primitive = primitive
@@ -155,6 +160,8 @@ class PrimitivePlayer:
             self._foa: LinearDSState = self._ds.start(start, twist)
         else:
             raise RobotError(f"Cannot play a '{primitive.motion}' primitive. Playable motions: dmp, linear")
+        self._clearance = wrist_clearance if primitive.motion == "linear" else None
+        self._start_clearance = np.inf if self._clearance is None else self._clearance.distance(start)
         self._reference = Reference(start.copy(), twist.copy(), np.zeros(6))
         self._set_down = set_down
         self._leaving: float | None = None
@@ -237,6 +244,11 @@ class PrimitivePlayer:
         goal, target = self._shifted_goal(now)
         if self._dmp is None:
             self._foa = self._ds.step(self._foa, goal, dt)
+            if self._clearance is not None:
+                # No tighter than the ends' own: a motion that starts or ends with the elbow folded still leaves
+                # and arrives.
+                radius = min(self._clearance.radius, self._start_clearance, self._clearance.distance(goal))
+                self._foa = self._clearance.keep(self._foa, radius)
             self._reference = Reference(*self._foa)
         else:
             # The state stays in the world; the goal and the forcing term are turned in from the frame.

@@ -19,6 +19,7 @@ from ktdsl.grammar.model import Primitive
 from ktdsl.grammar.params import Params
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.cartesian_impedance import CartesianReference
+from ktdsl.robot.control.elbow_geometry import elbow_geometry
 from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.robot.geometry.frames import reach_pose, yaw_of
 from ktdsl.robot.geometry.rotations import quat_to_matrix, se3_to_pose
@@ -27,6 +28,7 @@ from ktdsl.robot.learning.primitive_player import PrimitivePlayer, SetDownFn, fr
 from ktdsl.robot.learning.proximity import ProximitySpheres
 from ktdsl.robot.learning.segmentation import Segmenter
 from ktdsl.robot.learning.set_down import SET_DOWN_HEIGHT, Obstacle, clear_offset
+from ktdsl.robot.learning.wrist_clearance import WristClearance
 from ktdsl.robot.manager.levelling import BeforeHold, Levelling, before_hold
 from ktdsl.robot.sim.arm import Arm
 from ktdsl.robot.sim.gripper import Gripper, GripperState
@@ -143,6 +145,11 @@ class SimRobotManager:
         self._goal_frame_poses: dict[str, tuple[ObjectPose, np.ndarray]] = {}
         self._footprints = table_footprints(world.model, world.objects)
         """What each object covers of the table, for setting a held one down clear of the others."""
+        elbow = elbow_geometry(self.arm_model)
+        self._wrist_clearance = None if elbow is None else WristClearance(
+            base.act(elbow.shoulder), elbow.wrist_in_tcp, elbow.least_wrist_distance())
+        """Where far-object motions keep the wrist centre, so the elbow can follow them (None: an arm whose elbow
+        angle the TCP pose does not fix, such as the Franka's)."""
 
     # The control loop ---------------------------------------------------------------------------------
 
@@ -223,7 +230,7 @@ class SimRobotManager:
         else:
             frame_pose = frame_pose_source(primitive, self._perceived_pose)
         self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed,
-                                       set_down=self._set_down_shift())
+                                       set_down=self._set_down_shift(), wrist_clearance=self._wrist_clearance)
         self._motion = name
 
     def segment_done(self, name: str) -> bool:
