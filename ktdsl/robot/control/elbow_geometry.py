@@ -1,4 +1,4 @@
-"""The elbow of an arm with a spherical shoulder and wrist: its angle fixed by the wrist centre's distance from the shoulder.
+"""An arm's elbow whose angle is fixed by the wrist centre's distance from the shoulder (spherical shoulder and wrist).
 
 On such an arm (the LWR: joints 1-3 meet at the shoulder, 5-7 at the wrist centre) the elbow joint's
 angle θ obeys d² = l₁² + l₂² + 2·l₁·l₂·cos θ, d the shoulder-to-wrist-centre distance, l₁ and l₂ the
@@ -21,7 +21,7 @@ ELBOW_JOINT = 3
 """Index of the elbow among the 7 arm joints (a4); the shoulder is the next joint's pivot (a2), the wrist a6's."""
 SHOULDER_JOINT, WRIST_JOINT = 1, 5
 ELBOW_MARGIN = float(np.deg2rad(5.0))
-"""rad short of its stop the elbow is kept by motions planned in Cartesian space (the TCP lags its reference a little)."""
+"""rad short of its stop the elbow is kept by far-object motions (the TCP lags them: 1.5° more in coffee)."""
 _PROBES = 8
 """Random configurations on which the geometry is checked."""
 _TOLERANCE = 1e-6

@@ -1,4 +1,4 @@
-"""Far-object motions keep the LWR's wrist centre out of the ball round its shoulder, so its elbow stays off its stop."""
+"""Far-object motions keep the LWR's wrist centre out of a ball round its shoulder: its elbow stays off its stop."""
 
 import mujoco
 import numpy as np
@@ -75,17 +75,20 @@ def test_the_straight_line_would_fold_the_elbow_past_its_stop_and_the_kept_one_d
     # Same orientations, the path only pushed out, continuous, and it arrives at the same goal.
     assert all(np.allclose(a.pose[3:], b.pose[3:]) for a, b in zip(plain[:10], kept[:10], strict=True))
     path = np.array([r.pose[:3] for r in kept])
-    assert np.linalg.norm(np.diff(path, axis=0), axis=1).max() < 1.0 * DT  # no jump: 1 m/s at most, at the kink into the ball
+    # No jump: 1 m/s at most, at the kink where the line enters the ball.
+    assert np.linalg.norm(np.diff(path, axis=0), axis=1).max() < 1.0 * DT
     assert np.linalg.norm(path[-1] - np.array(GOAL[:3])) < 1e-3
     assert kept_player.done(kept[-1].pose, kept[-1].twist)
 
 
 def test_a_motion_clear_of_the_ball_is_unchanged_and_a_folded_goal_is_still_reached(model, clearance):
     home = se3_to_pose(model.fk(LWR.home_q))
-    away = Primitive(head=HEAD, motion="linear", frame="world", duration=1.0, goal=tuple(home + [0.1, 0.1, 0, 0, 0, 0, 0]))
+    aside = tuple(home + [0.1, 0.1, 0, 0, 0, 0, 0])
+    away = Primitive(head=HEAD, motion="linear", frame="world", duration=1.0, goal=aside)
     plain = references(PrimitivePlayer(away, None, home, Params()), 1.0)
     kept = references(PrimitivePlayer(away, None, home, Params(), wrist_clearance=clearance), 1.0)
-    assert all(np.array_equal(a.pose, b.pose) and np.array_equal(a.twist, b.twist) for a, b in zip(plain, kept))
+    assert all(np.array_equal(a.pose, b.pose) and np.array_equal(a.twist, b.twist)
+               for a, b in zip(plain, kept, strict=True))
     folded_q = LWR.home_q.copy()
     folded_q[ELBOW_JOINT] = np.deg2rad(118.0)  # beyond the clearance's 115°, short of the stop
     folded = se3_to_pose(model.fk(folded_q))
@@ -96,7 +99,7 @@ def test_a_motion_clear_of_the_ball_is_unchanged_and_a_folded_goal_is_still_reac
 
 
 def test_on_the_arm_the_elbow_stays_off_its_stop(model, clearance):
-    """The arm tracking the plain FOA rests on the elbow's stop; tracking the kept one (5° short at most), it lags 3° behind at most."""
+    """Tracking the plain FOA the arm rests on the elbow's stop; tracking the kept one (5° short), 2° or more off."""
     upper = model.upper[ELBOW_JOINT]
 
     def worst_margin(wrist_clearance):
