@@ -182,13 +182,17 @@
 
     <!-- Spoon, lying on its bowl and the knob at the handle's end; the handle axis is 16 mm above the table
          so the finger pads (which reach 25 mm past the TCP) close around it without hitting the table.
-         It meets particles, so stirring moves them. -->
+         It meets particles, so stirring moves them. The knob and the bowl are round, so laid down with a
+         little roll the spoon rocks about its handle; with condim 3 nothing resists rolling and it rocked
+         at ±46° for as long as a run went on (a coin toss for the 45° "knocked over" judge). condim 6 adds
+         the default torsional and rolling friction, and the rocking dies out within about 2 s. -->
     <body name="spoon" pos="0.64 -0.17 0.766">
       <freejoint name="spoon"/>
       <geom name="spoon_handle" type="capsule" fromto="-0.075 0 0 0.065 0 0" size="0.006" mass="0.03"
             material="steel" class="vessel"/>
-      <geom name="spoon_knob" type="sphere" size="0.016" pos="-0.078 0 0" mass="0.01" material="steel" class="vessel"/>
-      <geom name="spoon_bowl" type="ellipsoid" size="0.022 0.016 0.01" pos="0.085 0 -0.006" mass="0.01"
+      <geom name="spoon_knob" type="sphere" size="0.016" pos="-0.078 0 0" mass="0.01" material="steel" class="vessel"
+            condim="6"/>
+      <geom name="spoon_bowl" type="ellipsoid" size="0.022 0.016 0.01" pos="0.085 0 -0.006" mass="0.01" condim="6"
             material="steel" class="vessel"/>
       <site name="spoon_tip" pos="0.105 0 -0.006" size="0.004" rgba="0 0 0 0"/>
       <!-- From above, fingers across the handle, TCP 12 mm over its axis so the fingertips clear the table. -->
