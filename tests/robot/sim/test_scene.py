@@ -162,3 +162,19 @@ def test_edit_hook_adds_bodies_that_are_not_objects():
     world = build_world(SCENE, arm=False, particles=False, edit=add_marker)
     assert world.body_pose("marker")[0] == pytest.approx([0.2, 0.2, 1.0])
     assert "marker" not in world.objects
+
+
+def test_a_rolled_spoon_comes_to_rest_instead_of_rocking():
+    # Laid down with a roll about its handle (as a gripper opening on it may leave it), the spoon rocked
+    # on its round knob and bowl without losing energy: at ±46° to the end of a run, so "knocked over"
+    # (45°) came down to the phase. Rolling friction (condim 6) must damp it out.
+    world = build_world(SCENE, seed=0, particles=False, arm=False)
+    model, data = world.model, world.data
+    joint = model.joint("spoon")
+    data.qvel[joint.dofadr[0] + 3] = 40.0  # rad/s about the handle, the body's x axis
+    tilts = []
+    for step in range(round(4.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+        if step * model.opt.timestep >= 3.0:
+            tilts.append(judges.tilt(world, "spoon"))
+    assert max(tilts) < np.deg2rad(5.0), f"still rocking: up to {np.degrees(max(tilts)):.0f}° after 3 s"
