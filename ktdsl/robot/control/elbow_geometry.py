@@ -44,8 +44,7 @@ class ElbowGeometry(NamedTuple):
 
     def distance_at(self, elbow_angle: float) -> float:
         """The shoulder-to-wrist-centre distance, m, with the elbow at ``elbow_angle`` rad."""
-        l1, l2 = self.upper_arm, self.forearm
-        return math.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * math.cos(elbow_angle))
+        return _wrist_distance(self.upper_arm, self.forearm, elbow_angle)
 
     def least_wrist_distance(self) -> float:
         """m: the shoulder-to-wrist-centre distance with the elbow :data:`ELBOW_MARGIN` short of its stop."""
@@ -81,7 +80,7 @@ def elbow_geometry(model: ArmModel, seed: int = 0) -> ElbowGeometry | None:
         tcp = data.oMf[model.tcp_frame]
         l1, l2 = float(np.linalg.norm(elbow - shoulder)), float(np.linalg.norm(wrist - elbow))
         d = float(np.linalg.norm(wrist - shoulder))
-        law = math.sqrt(max(0.0, l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * math.cos(q[ELBOW_JOINT])))
+        law = _wrist_distance(l1, l2, q[ELBOW_JOINT])
         found.append((shoulder, tcp.actInv(wrist).copy(), l1, l2, d - law))
     shoulder, wrist_in_tcp, l1, l2, _ = found[0]
     for other_shoulder, other_wrist, other_l1, other_l2, law_error in found:
@@ -96,3 +95,9 @@ def elbow_geometry(model: ArmModel, seed: int = 0) -> ElbowGeometry | None:
             return None
     limit = float(min(-lower[ELBOW_JOINT], upper[ELBOW_JOINT]))
     return ElbowGeometry(shoulder, wrist_in_tcp, l1, l2, limit)
+
+
+def _wrist_distance(upper_arm: float, forearm: float, elbow_angle: float) -> float:
+    """Shoulder to wrist centre, m, by the law of cosines (links ``upper_arm``, ``forearm``; elbow angle rad)."""
+    squared = upper_arm * upper_arm + forearm * forearm + 2.0 * upper_arm * forearm * math.cos(elbow_angle)
+    return math.sqrt(max(0.0, squared))

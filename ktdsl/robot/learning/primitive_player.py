@@ -162,6 +162,8 @@ class PrimitivePlayer:
             raise RobotError(f"Cannot play a '{primitive.motion}' primitive. Playable motions: dmp, linear")
         self._clearance = wrist_clearance if primitive.motion == "linear" else None
         self._start_clearance = np.inf if self._clearance is None else self._clearance.distance(start)
+        self._clearance_radius: tuple[np.ndarray, float] | None = None
+        """The goal array the clearance radius was last made for, and that radius (made again when the goal moves)."""
         self._reference = Reference(start.copy(), twist.copy(), np.zeros(6))
         self._set_down = set_down
         self._leaving: float | None = None
@@ -245,10 +247,7 @@ class PrimitivePlayer:
         if self._dmp is None:
             self._foa = self._ds.step(self._foa, goal, dt)
             if self._clearance is not None:
-                # No tighter than the ends' own: a motion that starts or ends with the elbow folded still leaves
-                # and arrives.
-                radius = min(self._clearance.radius, self._start_clearance, self._clearance.distance(goal))
-                self._foa = self._clearance.keep(self._foa, radius)
+                self._foa = self._clearance.keep(self._foa, self._radius_for(goal))
             self._reference = Reference(*self._foa)
         else:
             # The state stays in the world; the goal and the forcing term are turned in from the frame.
@@ -257,6 +256,17 @@ class PrimitivePlayer:
             self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
         self.elapsed += dt
         return self._reference
+
+    def _radius_for(self, goal: np.ndarray) -> float:
+        """The wrist clearance's radius towards ``goal``: no tighter than the ends' own, so a motion that starts or
+        ends with the elbow folded still leaves and arrives. The goal array only changes when its frame moves, so
+        the radius is kept per array rather than made at every physics step."""
+        assert self._clearance is not None
+        kept = self._clearance_radius
+        if kept is None or kept[0] is not goal:
+            radius = min(self._clearance.radius, self._start_clearance, self._clearance.distance(goal))
+            kept = self._clearance_radius = (goal, radius)
+        return kept[1]
 
     def done(self, tcp_pose: ArrayLike, tcp_twist: ArrayLike) -> bool:
         """Sub-symbolic completion: within ``goal_tolerance`` and ``ORIENTATION_TOLERANCE`` of the goal, still.
