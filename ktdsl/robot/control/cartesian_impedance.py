@@ -10,6 +10,7 @@ import pinocchio as pin
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
+from ktdsl.robot.control.arm_servo import ArmServo, advance_reference_into
 from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base, task_space_design
 
 DESIGN_PERIOD = 0.01
@@ -53,6 +54,17 @@ class CartesianReference(NamedTuple):
     def pose(self) -> pin.SE3:
         """The desired TCP pose."""
         return pin.SE3(self.rotation, self.translation)
+
+    def packed(self) -> np.ndarray:
+        """The set-point as the servo's kernels read it, (24,): [R row by row, p, twist, accel]."""
+        return np.concatenate([self.rotation.ravel(), self.translation, self.twist, self.accel])
+
+    @classmethod
+    def carried_on(cls, packed: np.ndarray, age: float) -> CartesianReference:
+        """The set-point ``packed`` carried on by ``age`` s along its twist and acceleration (see arm_servo.py)."""
+        rotation, translation, twist = np.empty((3, 3)), np.empty(3), np.empty(6)
+        advance_reference_into(rotation, translation, twist, packed, age)
+        return cls(rotation, translation, twist, packed[18:].copy())
 
 
 @dataclass(frozen=True)
@@ -105,6 +117,8 @@ class CartesianImpedance:
     posture : q₀, rad, shape (7,); default the profile's ``home_q``.
     design_period : s between two designs of Λ, D and Nᵀ (the eigh and the inverse mass matrix), when
         :meth:`torque` is given the time; the error, J, J̇·dq and C·dq + g are those of every step.
+    dynamics : where the pose, J, J̇·dq, M and C·dq + g come from: the Pinocchio ``model`` (default), or the
+        simulated arm's :class:`~ktdsl.robot.control.arm_servo.ArmServo`, MuJoCo's own terms of the step.
     """
 
     def __init__(
@@ -113,8 +127,10 @@ class CartesianImpedance:
         gains: ImpedanceGains | None = None,
         posture: np.ndarray | None = None,
         design_period: float = DESIGN_PERIOD,
+        dynamics: ArmModel | ArmServo | None = None,
     ):
         self.model = model
+        self.dynamics = model if dynamics is None else dynamics
         profile = model.profile
         default = ImpedanceGains(profile.translational_stiffness, profile.rotational_stiffness)
         self.gains = default if gains is None else gains
@@ -140,16 +156,50 @@ class CartesianImpedance:
         ``t``: the time, s; with it the design (Λ, D, Nᵀ, D₀) is made again only every ``design_period`` s
         (and whenever ``t`` leaves the period, e.g. a new run); without it, at every call: the exact law.
         """
-        fresh = t is None or not self._designed_at <= t < self._design_expires
-        state = self.model.state(q, dq, masses=fresh)
+        fresh = self._design_due(t)
+        state = self.dynamics.state(q, dq, masses=fresh)
         if fresh:
             try:
                 self.design = self.design_at(state)
             except np.linalg.LinAlgError as error:
                 raise RobotError(f"The task-space design failed at q = {np.asarray(q).tolist()}: {error}") from None
-            self._designed_at = -float("inf") if t is None else t
-            self._design_expires = self._designed_at + self.design_period - _SLACK
+            self._designed(t)
         return self.torque_at(state, q, dq, reference)
+
+    def step(self, held: np.ndarray, age: float, t: float) -> np.ndarray:
+        """One physics step of the simulated arm under this law, as one compiled call (``dynamics`` must be an
+        :class:`~ktdsl.robot.control.arm_servo.ArmServo`); returns the torque (7,) applied.
+
+        ``held``: the set-point (:meth:`CartesianReference.packed`), carried on by ``age`` s. The torque is the
+        one :meth:`torque` gives after :meth:`ArmServo.begin <ktdsl.robot.control.arm_servo.ArmServo.begin>` with
+        that reference carried on (:meth:`CartesianReference.carried_on`), to the bit.
+        """
+        servo = self.dynamics
+        assert isinstance(servo, ArmServo), "step needs the simulated arm's servo as the dynamics"
+        fresh = self._design_due(t) or self.design is None
+        design = self.design
+        if fresh:
+            design = TaskSpaceDesign(np.empty((6, 6)), np.empty((6, 6)), np.empty((7, 7)), np.empty(7))
+        law = (
+            self._sqrt_k, self._min_omega2, self._two_zeta, self._two_zeta_posture, self.stiffness,
+            self.gains.nullspace_stiffness, self.posture, self._torque_high,
+        )  # fmt: skip
+        try:
+            tau = servo.impedance_step(held, age, fresh, design, law)
+        except np.linalg.LinAlgError as error:
+            raise RobotError(f"The task-space design failed at q = {servo.arm.q.tolist()}: {error}") from None
+        if fresh:
+            self.design = design
+            self._designed(t)
+        return tau
+
+    def _design_due(self, t: float | None) -> bool:
+        """Whether the design is to be made anew at ``t`` (always without a time, or outside the period)."""
+        return t is None or not self._designed_at <= t < self._design_expires
+
+    def _designed(self, t: float | None) -> None:
+        self._designed_at = -float("inf") if t is None else t
+        self._design_expires = self._designed_at + self.design_period - _SLACK
 
     def design_at(self, state: ArmState) -> TaskSpaceDesign:
         """Λ(q), D(q), Nᵀ(q) and D₀(q) from an :class:`ArmState` computed with its mass matrices."""

@@ -6,6 +6,7 @@ import numpy as np
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel
+from ktdsl.robot.control.arm_servo import MAX_EXTRAPOLATION, ArmServo
 from ktdsl.robot.control.cartesian_impedance import CartesianImpedance, CartesianReference
 from ktdsl.robot.control.gravity_compensation import GravityCompensation
 from ktdsl.runtime.interface import ControlMode
@@ -29,6 +30,10 @@ class ModeSwitch:
     current joints, so the new law starts with zero spring force; then, over ``blend_time`` seconds,
     the commanded torque moves from the old law's to the new law's along a minimum-jerk ramp, which
     also absorbs the damping torque when the arm is moving at the switch.
+
+    With the simulated arm's ``servo``, :meth:`step` runs the physics step under the current law, and the
+    impedance law takes its terms from MuJoCo's pass of that step (arm_servo.py); a set-point given to
+    :meth:`track` with its time is carried on along its twist until the next.
     """
 
     def __init__(
@@ -36,10 +41,12 @@ class ModeSwitch:
         model: ArmModel,
         impedance: CartesianImpedance | None = None,
         blend_time: float = BLEND_TIME,
+        servo: ArmServo | None = None,
     ):
         self.model = model
+        self.servo = servo
         self.gravity = GravityCompensation(model)
-        self.impedance = CartesianImpedance(model) if impedance is None else impedance
+        self.impedance = CartesianImpedance(model, dynamics=servo) if impedance is None else impedance
         self.blend_time = blend_time
         self._mode = ControlMode.TEACH
         self._blending = False
@@ -48,6 +55,9 @@ class ModeSwitch:
         self._switch_time = -float("inf")
         self.reference: CartesianReference | None = None
         """The impedance set-point (base frame), ``None`` until an impedance mode is entered."""
+        self._packed: np.ndarray | None = None
+        self._reference_time: float | None = None
+        """When the set-point is exactly the reference (None: always, it is not carried on)."""
 
     @property
     def mode(self) -> ControlMode:
@@ -65,25 +75,66 @@ class ModeSwitch:
         self._previous, self._previous_reference = self._mode, self.reference
         self._switch_time = t
         self._mode = mode
+        if self._previous is not ControlMode.TEACH:
+            # The law being faded out tracks its set-point where it was at the switch.
+            self._previous_reference = self._reference_at(t)
         if mode is not ControlMode.TEACH:
-            self.reference = CartesianReference.hold(self.model.fk(q))
+            self._set_reference(CartesianReference.hold(self.model.fk(q)), None)
             self.impedance.posture = np.array(q, dtype=float)
         if self._previous is ControlMode.EXECUTE and mode is ControlMode.HOLD:
             # Holding after executing is a stop: the law being faded out must brake towards the hold
             # set-point too, not keep tracking the abandoned motion for the whole blend.
             self._previous_reference = self.reference
 
-    def track(self, reference: CartesianReference) -> None:
-        """Set the impedance set-point for ``EXECUTE`` (the next primitive sample, base frame)."""
+    def track(self, reference: CartesianReference, at: float | None = None) -> None:
+        """Set the impedance set-point for ``EXECUTE`` (the next primitive sample, base frame).
+
+        ``at``: the time, s, at which ``reference`` is exact; :meth:`torque` and :meth:`step` carry it on along
+        its twist and acceleration from there (up to ``MAX_EXTRAPOLATION``). Without it, it is used as it is.
+        """
         if self._mode is not ControlMode.EXECUTE:
             raise RobotError(f"A reference can only be tracked in execute mode; the arm is in {self._mode.value}")
-        self.reference = reference
+        self._set_reference(reference, at)
+
+    def _set_reference(self, reference: CartesianReference, at: float | None) -> None:
+        self.reference, self._reference_time = reference, at
+        self._packed = None if at is None else reference.packed()
+
+    def _age(self, t: float) -> float:
+        assert self._reference_time is not None
+        return min(t - self._reference_time, MAX_EXTRAPOLATION)
+
+    def _reference_at(self, t: float) -> CartesianReference | None:
+        """The set-point carried on to ``t``."""
+        if self._packed is None:
+            return self.reference
+        return CartesianReference.carried_on(self._packed, self._age(t))
+
+    def _blend_progress(self, t: float) -> float:
+        """How far the blend is at ``t``, 0 to 1 (1 and beyond: one law alone acts); sets :attr:`blending`."""
+        s = (t - self._switch_time) / self.blend_time if self.blend_time > 0 else 1.0
+        self._blending = self._previous is not None and s < 1.0
+        return s
+
+    def step(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """One physics step of the simulated arm at time ``t`` (``q``, ``dq`` its joints, (7,)) under the current
+        law; returns the torque (7,) applied. The impedance law alone is one compiled call."""
+        servo = self.servo
+        if servo is None:
+            raise RobotError("ModeSwitch.step needs the simulated arm's servo")
+        if self._mode is not ControlMode.TEACH and self.reference is not None and self._blend_progress(t) >= 1.0:
+            held = self.reference.packed() if self._packed is None else self._packed
+            age = 0.0 if self._packed is None else self._age(t)
+            return self.impedance.step(held, age, t)
+        servo.begin()
+        tau = self.torque(t, q, dq)
+        servo.finish(tau)
+        return tau
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), at time ``t`` for joint state ``q``, ``dq`` (shape (7,))."""
-        tau = self._law(self._mode, self.reference, t, q, dq)
-        s = (t - self._switch_time) / self.blend_time if self.blend_time > 0 else 1.0
-        self._blending = self._previous is not None and s < 1.0
+        tau = self._law(self._mode, self._reference_at(t), t, q, dq)
+        s = self._blend_progress(t)
         if not self._blending:
             return tau
         alpha = _smoothstep(s)

@@ -238,23 +238,33 @@ class PrimitivePlayer:
         """The latest reference (the start pose at rest before the first step)."""
         return self._reference
 
-    def step(self, dt: float) -> Reference:
-        """Advance the reference by ``dt`` s."""
+    def step(self, dt: float, steps: int = 1) -> Reference:
+        """Advance the reference by ``steps`` steps of ``dt`` s.
+
+        The motion law is integrated at ``dt`` (the physics step); the goal, its set-down shift and the wrist
+        clearance are taken once, at the start: they follow perception and the motion's progress, far slower
+        than one set-point period.
+        """
         if not dt > 0.0:
             raise RobotError(f"Expected a positive control period, got {dt}")
         now = self._now()
         goal, target = self._shifted_goal(now)
         if self._dmp is None:
-            self._foa = self._ds.step(self._foa, goal, dt)
+            for _ in range(steps):
+                self._foa = self._ds.step(self._foa, goal, dt)
+                self.elapsed += dt
             if self._clearance is not None:
                 self._foa = self._clearance.keep(self._foa, self._radius_for(goal))
             self._reference = Reference(*self._foa)
         else:
             # The state stays in the world; the goal and the forcing term are turned in from the frame.
             assert target is not None
-            state = self._pose_state = self._dmp.step(self._pose_state, dt, target, self.speed, now.frame.rotation)
+            state = self._pose_state
+            for _ in range(steps):
+                state = self._dmp.step(state, dt, target, self.speed, now.frame.rotation)
+                self.elapsed += dt
+            self._pose_state = state
             self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
-        self.elapsed += dt
         return self._reference
 
     def _radius_for(self, goal: np.ndarray) -> float:

@@ -18,6 +18,7 @@ from ktdsl.errors import RobotError
 from ktdsl.grammar.model import Primitive
 from ktdsl.grammar.params import Params
 from ktdsl.robot.control.arm_model import ArmModel
+from ktdsl.robot.control.arm_servo import SETPOINT_PERIOD, ArmServo
 from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.elbow_geometry import elbow_geometry
 from ktdsl.robot.control.mode_switch import ModeSwitch
@@ -96,7 +97,12 @@ class SimRobotManager:
         self.dt = float(world.model.opt.timestep)
         self.arm = Arm(world.model, world.data, world.robot)
         self.arm_model = ArmModel.for_arm(self.arm)
-        self.control = ModeSwitch(self.arm_model)
+        self.control = ModeSwitch(
+            self.arm_model, servo=ArmServo(world.model, world.data, self.arm, self.arm_model.base_pose)
+        )
+        self._setpoint_steps = max(1, round(SETPOINT_PERIOD / self.dt))
+        self._next_setpoint = -float("inf")
+        """Sim s from which the next physics step sends a set-point first; a new motion sends one at once."""
         self.gripper = Gripper(self.arm)
         self.perception = perception if perception is not None else Perception(world, rate=params.perception_rate)
         self.speed = speed
@@ -164,18 +170,27 @@ class SimRobotManager:
             self._notice_lifted()
             if self._segmenter is not None:
                 self._observe_demonstration()
+        now = float(data.time)
+        if now >= self._next_setpoint:
+            self._send_setpoint(now)
+        self._settle_gripper()
+        self.control.step(now, arm.q, arm.dq)
+
+    def _send_setpoint(self, now: float) -> None:
+        """The next set-point to the arm's servo (see arm_servo.py): the motion's reference one set-point period on,
+        its law integrated at the physics step; the servo carries it on until the next."""
+        steps = self._setpoint_steps
+        self._next_setpoint = now + (steps - 0.5) * self.dt
+        exact_at = now + (steps - 1) * self.dt
         if self._player is not None and self.control.mode is ControlMode.EXECUTE:
-            self.control.track(self._to_base(self._player.step(self.dt)))
+            self.control.track(self._to_base(self._player.step(self.dt, steps)), at=exact_at)
             if self._finishing_pour:
                 self._hold_once_poured()
         elif self._levelling is not None:
-            self.control.track(self._to_base(self._levelling.step(self.dt)))
+            self.control.track(self._to_base(self._levelling.step(self.dt * steps)), at=exact_at)
             if self._levelling.done:
                 self._levelling = None
                 self._switch_control(ControlMode.HOLD)
-        arm.apply(self.control.torque(float(data.time), arm.q, arm.dq))
-        self._settle_gripper()
-        mujoco.mj_step(self.world.model, data)
 
     def hear(self, speech: Speech) -> None:
         """What the person said: the robot obeys gripper commands itself, the supervisor gets the rest."""
@@ -231,6 +246,7 @@ class SimRobotManager:
             frame_pose = frame_pose_source(primitive, self._perceived_pose)
         self._player = PrimitivePlayer(primitive, frame_pose, self.tcp_pose(), self.params, speed=self.speed,
                                        set_down=self._set_down_shift(), wrist_clearance=self._wrist_clearance)
+        self._next_setpoint = -float("inf")
         self._motion = name
 
     def segment_done(self, name: str) -> bool:
@@ -463,6 +479,7 @@ class SimRobotManager:
         assert quat is not None
         self._player, self._motion = None, None
         self._levelling = Levelling(self.tcp_pose(), quat)
+        self._next_setpoint = -float("inf")
         self.announce(f"levelling {self._held} before holding, so nothing spills")
 
     def _hold_once_poured(self) -> None:
