@@ -23,7 +23,7 @@ import math
 import mujoco
 import numpy as np
 import pinocchio as pin
-from numba import njit
+from numba import carray, njit
 
 from ktdsl.robot.control.arm_model import ArmState
 from ktdsl.robot.control.impedance_kernel import impedance_torque, task_space_design
@@ -37,7 +37,9 @@ from ktdsl.robot.sim.mujoco_calls import (
     call_jac_dot,
     call_jac_site,
     call_model_data,
+    float_pointer,
     function_addresses,
+    int_pointer,
 )
 
 SETPOINT_PERIOD = 0.01
@@ -46,27 +48,44 @@ MAX_EXTRAPOLATION = SETPOINT_PERIOD
 """s the servo carries a set-point on at most: if none follows, it holds where that left it (a watchdog)."""
 
 
-@njit(cache=True, nogil=True)
-def arm_state_into(
-    functions, model, data, indices, base, site_xpos, site_xmat, qvel, inertia, row_start, row_count, columns,
-    bias, jacobians, jacobian_rates, pose, jacobian, dj_dq, nle, mass, masses,
-):  # fmt: skip
-    """The arm's terms after ``mj_step1``, in the base frame ``base`` (4, 4): ``pose`` (4, 4), ``jacobian`` (6, 7),
-    ``dj_dq`` (6,), ``nle`` (7,) and, if ``masses``, the arm's block of the mass matrix ``mass`` (7, 7).
+# The servo's workspace: one float64 array, so a compiled call takes a handful of arguments (numba's dispatch
+# costs about 0.1 µs an argument, a 2 ms step has 18 µs of physics). Offsets of its fields:
+BASE, POSE, JACOBIAN, DJ_DQ, NLE, MASS, MASS_INV = 0, 16, 32, 74, 80, 87, 136
+INERTIA, DAMPING, PROJECTOR_T, POSTURE_DAMPING = 185, 221, 257, 306
+SQRT_K, STIFFNESS, TORQUE_LIMITS, TAU, SCALARS, SCRATCH = 313, 319, 325, 332, 339, 343
+"""SCALARS: ω²_min, 2ζ, 2ζ₀, K₀; SCRATCH: MuJoCo's Jacobian and its rate, 2 × 3 × nv each."""
+# And its integers: MuJoCo's function addresses (mujoco_calls.py), the model and data, the arm, and where in
+# MuJoCo's arrays the arm's entries are.
+FIRST_DOF, SITE, SITE_BODY, NV, NC = 6, 7, 8, 9, 10
+MODEL, DATA = 4, 5
+AT_SITE_XPOS, AT_SITE_XMAT, AT_QPOS, AT_QVEL, AT_CTRL, AT_M, AT_ROW_START, AT_ROW_COUNT, AT_COLUMNS, AT_BIAS = range(11, 21)
+_INTEGERS = 21
 
-    ``indices``: the arm's first dof, the TCP site and the site's body. ``jacobians`` and ``jacobian_rates``
-    (2, 3, nv) are scratch for MuJoCo's translational and rotational rows; ``inertia``, ``row_start``,
-    ``row_count`` and ``columns`` are MuJoCo's sparse mass matrix (``data.M``, ``model.M_rowadr``,
-    ``M_rownnz``, ``M_colind``), each row holding its dof's ancestors up to the diagonal.
+
+@njit(cache=True, nogil=True)
+def arm_state_into(integers, work, masses):
+    """The arm's terms after ``mj_step1`` into ``work``, in the base frame ``work[BASE]`` (4, 4): the TCP pose
+    (4, 4), the Jacobian (6, 7), J̇·q̇ (6,), C·q̇ + g (7,) and, if ``masses``, the arm's block of M (7, 7).
+
+    MuJoCo's sparse M holds in each dof's row its ancestors up to the diagonal (``data.M``, ``model.M_rowadr``,
+    ``M_rownnz``, ``M_colind``).
     """
-    first, site, body = indices[0], indices[1], indices[2]
-    call_jac_site(functions[JAC_SITE], model, data, jacobians[0].ctypes.data, jacobians[1].ctypes.data, site)
-    point = site_xpos[site]
+    nv, first = integers[NV], integers[FIRST_DOF]
+    base = work[BASE : BASE + 16].reshape((4, 4))
+    pose = work[POSE : POSE + 16].reshape((4, 4))
+    jacobian = work[JACOBIAN : JACOBIAN + 42].reshape((6, 7))
+    scratch = work[SCRATCH : SCRATCH + 12 * nv].reshape((4, 3, nv))
+    address = work.ctypes.data + 8 * SCRATCH
+    row = 8 * 3 * nv
+    call_jac_site(integers[JAC_SITE], integers[MODEL], integers[DATA], address, address + row, integers[SITE])
+    point_address = integers[AT_SITE_XPOS]
     call_jac_dot(
-        functions[JAC_DOT], model, data, jacobian_rates[0].ctypes.data, jacobian_rates[1].ctypes.data,
-        point.ctypes.data, body,
+        integers[JAC_DOT], integers[MODEL], integers[DATA], address + 2 * row, address + 3 * row, point_address,
+        integers[SITE_BODY],
     )  # fmt: skip
-    rotation = site_xmat[site]
+    point = carray(float_pointer(point_address), 3)
+    rotation = carray(float_pointer(integers[AT_SITE_XMAT]), 9)
+    qvel = carray(float_pointer(integers[AT_QVEL]), 7)
     for i in range(3):
         pose[i, 3] = (
             base[0, i] * (point[0] - base[0, 3]) + base[1, i] * (point[1] - base[1, 3]) + base[2, i] * (point[2] - base[2, 3])
@@ -81,24 +100,30 @@ def arm_state_into(
             for c in range(7):
                 dof = first + c
                 jacobian[3 * half + i, c] = (
-                    base[0, i] * jacobians[half, 0, dof] + base[1, i] * jacobians[half, 1, dof]
-                    + base[2, i] * jacobians[half, 2, dof]
+                    base[0, i] * scratch[half, 0, dof] + base[1, i] * scratch[half, 1, dof]
+                    + base[2, i] * scratch[half, 2, dof]
                 )  # fmt: skip
                 rate += (
-                    base[0, i] * jacobian_rates[half, 0, dof] + base[1, i] * jacobian_rates[half, 1, dof]
-                    + base[2, i] * jacobian_rates[half, 2, dof]
-                ) * qvel[dof]  # fmt: skip
-            dj_dq[3 * half + i] = rate
+                    base[0, i] * scratch[2 + half, 0, dof] + base[1, i] * scratch[2 + half, 1, dof]
+                    + base[2, i] * scratch[2 + half, 2, dof]
+                ) * qvel[c]  # fmt: skip
+            work[DJ_DQ + 3 * half + i] = rate
+    bias = carray(float_pointer(integers[AT_BIAS]), 7)
     for c in range(7):
-        nle[c] = bias[first + c]
+        work[NLE + c] = bias[c]
     if masses:
+        mass = work[MASS : MASS + 49].reshape((7, 7))
+        inertia = carray(float_pointer(integers[AT_M]), integers[NC])
+        columns = carray(int_pointer(integers[AT_COLUMNS]), integers[NC])
+        row_start = carray(int_pointer(integers[AT_ROW_START]), 7)
+        row_count = carray(int_pointer(integers[AT_ROW_COUNT]), 7)
         for c in range(7):
-            row = first + c
-            for k in range(row_start[row], row_start[row] + row_count[row]):
+            for k in range(row_start[c], row_start[c] + row_count[c]):
                 j = columns[k] - first
                 if 0 <= j < 7:
                     mass[c, j] = inertia[k]
                     mass[j, c] = inertia[k]
+        mass_inverse_into(work[MASS_INV : MASS_INV + 49].reshape((7, 7)), mass)
 
 
 @njit(cache=True, nogil=True)
@@ -129,70 +154,87 @@ def advance_reference_into(rotation, translation, twist, held, age):
 
 
 @njit(cache=True, nogil=True)
-def impedance_step(
-    functions, model, data, indices, base, site_xpos, site_xmat, qpos, qvel, ctrl, inertia, row_start, row_count,
-    columns, bias, jacobians, jacobian_rates, pose, jacobian, dj_dq, nle, mass, mass_inv,
-    held, age, redesign, design_inertia, design_damping, design_projector_t, design_posture_damping,
-    sqrt_k, min_omega2, two_zeta, two_zeta_posture, stiffness, posture_stiffness, posture, torque_limits, tau,
-):  # fmt: skip
-    """One physics step under the impedance law: ``mj_step1``, the arm's terms, the design when ``redesign``
-    (into the ``design_*`` arrays), the set-point ``held`` carried on by ``age`` s, the law into ``tau`` and
-    the arm's motors (``indices[3]`` the first qpos, ``indices[4]`` the first actuator), ``mj_step2``.
+def impedance_step(integers, work, held, posture, age, redesign):
+    """One physics step under the impedance law: ``mj_step1``, the arm's terms, the design when ``redesign``,
+    the set-point ``held`` carried on by ``age`` s, the law (into ``work[TAU]`` and the arm's motors), ``mj_step2``.
 
     The same kernels as :meth:`ArmServo.state` with
     :meth:`~ktdsl.robot.control.cartesian_impedance.CartesianImpedance.torque`, in the same order, so the
     two give the same torques to the bit.
     """
-    call_model_data(functions[STEP1], model, data)
-    arm_state_into(
-        functions, model, data, indices, base, site_xpos, site_xmat, qvel, inertia, row_start, row_count, columns,
-        bias, jacobians, jacobian_rates, pose, jacobian, dj_dq, nle, mass, redesign,
-    )  # fmt: skip
-    first_dof, first_qpos, first_motor = indices[0], indices[3], indices[4]
-    q, dq = qpos[first_qpos : first_qpos + 7], qvel[first_dof : first_dof + 7]
+    call_model_data(integers[STEP1], integers[MODEL], integers[DATA])
+    arm_state_into(integers, work, redesign)
+    jacobian = work[JACOBIAN : JACOBIAN + 42].reshape((6, 7))
+    inertia = work[INERTIA : INERTIA + 36].reshape((6, 6))
+    damping = work[DAMPING : DAMPING + 36].reshape((6, 6))
+    projector_t = work[PROJECTOR_T : PROJECTOR_T + 49].reshape((7, 7))
+    posture_damping = work[POSTURE_DAMPING : POSTURE_DAMPING + 7]
+    sqrt_k = work[SQRT_K : SQRT_K + 6]
+    min_omega2, two_zeta, two_zeta_posture, posture_stiffness = work[SCALARS : SCALARS + 4]
     if redesign:
-        mass_inverse_into(mass_inv, mass)
-        task_space_design(
-            design_inertia, design_damping, design_projector_t, jacobian, mass_inv, sqrt_k, min_omega2, two_zeta
-        )
+        mass_inv = work[MASS_INV : MASS_INV + 49].reshape((7, 7))
+        task_space_design(inertia, damping, projector_t, jacobian, mass_inv, sqrt_k, min_omega2, two_zeta)
         for j in range(7):
-            design_posture_damping[j] = two_zeta_posture * math.sqrt(posture_stiffness * mass[j, j])
+            posture_damping[j] = two_zeta_posture * math.sqrt(posture_stiffness * work[MASS + 8 * j])
     rotation, translation, twist = np.empty((3, 3)), np.empty(3), np.empty(6)
     advance_reference_into(rotation, translation, twist, held, age)
+    q = carray(float_pointer(integers[AT_QPOS]), 7)
+    dq = carray(float_pointer(integers[AT_QVEL]), 7)
+    tau = work[TAU : TAU + 7]
     impedance_torque(
-        tau, pose, rotation, translation, jacobian, q, dq, dj_dq, nle, twist, held[18:], design_inertia,
-        design_damping, design_projector_t, design_posture_damping, stiffness, posture_stiffness, posture,
-        torque_limits,
+        tau, work[POSE : POSE + 16].reshape((4, 4)), rotation, translation, jacobian, q, dq, work[DJ_DQ : DJ_DQ + 6],
+        work[NLE : NLE + 7], twist, held[18:], inertia, damping, projector_t, posture_damping,
+        work[STIFFNESS : STIFFNESS + 6], posture_stiffness, posture, work[TORQUE_LIMITS : TORQUE_LIMITS + 7],
     )  # fmt: skip
+    ctrl = carray(float_pointer(integers[AT_CTRL]), 7)
     for j in range(7):
-        ctrl[first_motor + j] = tau[j]
-    call_model_data(functions[STEP2], model, data)
+        ctrl[j] = tau[j]
+    call_model_data(integers[STEP2], integers[MODEL], integers[DATA])
 
 
 class ArmServo:
     """The arm's terms from MuJoCo's forward pass, and the physics step under the impedance law.
 
     ``begin`` (``mj_step1``), :meth:`state`, a torque, ``finish`` (the motors and ``mj_step2``) is the general
-    step, for any law or blend of laws; :meth:`impedance_step` is the same for the impedance law alone, as one
-    compiled call. Everything is in the arm's base frame, the frame of the Pinocchio model.
+    step, for any law or blend of laws; :func:`impedance_step` on :attr:`integers` and :attr:`work` is the same
+    for the impedance law alone, as one compiled call. Everything is in the arm's base frame, the frame of the Pinocchio model.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, arm: Arm, base: pin.SE3):
         self.model, self.data, self.arm = model, data, arm
-        site = arm.tcp_site_id
-        indices = np.array([arm.dof_adr[0], site, model.site_bodyid[site], arm.qpos_adr[0], arm.actuator_ids[0]])
-        nv = model.nv
-        self.pose, self.jacobian, self.dj_dq = np.zeros((4, 4)), np.zeros((6, 7)), np.zeros(6)
-        self.nle, self.mass, self.mass_inv = np.zeros(7), np.zeros((7, 7)), np.zeros((7, 7))
-        # Every array the kernels read, made once: data's arrays are views of buffers MuJoCo never moves.
-        self._terms = (
-            function_addresses(), model._address, data._address, indices, base.homogeneous, data.site_xpos,
-            data.site_xmat,
+        site, first = arm.tcp_site_id, int(arm.dof_adr[0])
+        self.work = np.zeros(SCRATCH + 12 * model.nv)
+        self.work[BASE : BASE + 16] = base.homogeneous.ravel()
+        integers = np.zeros(_INTEGERS, dtype=np.int64)
+        integers[:4] = function_addresses()
+        integers[MODEL], integers[DATA] = model._address, data._address
+        integers[FIRST_DOF], integers[SITE], integers[SITE_BODY] = first, site, model.site_bodyid[site]
+        integers[NV], integers[NC] = model.nv, len(data.M)
+        # Addresses of the arm's entries: MuJoCo allocates every array of a model and its data once, so they hold
+        # for the servo's life (it keeps both).
+        at = (
+            data.site_xpos[site], data.site_xmat[site], data.qpos[arm.qpos_adr[0] :], data.qvel[first:],
+            data.ctrl[arm.actuator_ids[0] :], data.M, model.M_rowadr[first:], model.M_rownnz[first:], model.M_colind,
+            data.qfrc_bias[first:],
         )  # fmt: skip
-        self._sparse = (data.M, model.M_rowadr, model.M_rownnz, model.M_colind, data.qfrc_bias)
-        self._scratch = (np.zeros((2, 3, nv)), np.zeros((2, 3, nv)))
-        self._outputs = (self.pose, self.jacobian, self.dj_dq, self.nle, self.mass)
-        self._motors = (data.qpos, data.qvel, data.ctrl)
+        integers[AT_SITE_XPOS:] = [a.ctypes.data for a in at]
+        self.integers = integers
+        work = self.work
+        self.design = (
+            work[INERTIA : INERTIA + 36].reshape(6, 6), work[DAMPING : DAMPING + 36].reshape(6, 6),
+            work[PROJECTOR_T : PROJECTOR_T + 49].reshape(7, 7), work[POSTURE_DAMPING : POSTURE_DAMPING + 7],
+        )  # fmt: skip
+        """Λ, D, Nᵀ and D₀ as :func:`impedance_step` makes them (views of :attr:`work`)."""
+
+    def set_law(
+        self, sqrt_k: np.ndarray, min_omega2: float, two_zeta: float, two_zeta_posture: float,
+        stiffness: np.ndarray, posture_stiffness: float, torque_limits: np.ndarray,
+    ) -> None:  # fmt: skip
+        """The impedance law's constants :func:`impedance_step` uses: √K (6,), ω²_min, 2ζ, 2ζ₀, K (6,), K₀, limits (7,)."""
+        work = self.work
+        work[SQRT_K : SQRT_K + 6], work[STIFFNESS : STIFFNESS + 6] = sqrt_k, stiffness
+        work[TORQUE_LIMITS : TORQUE_LIMITS + 7] = torque_limits
+        work[SCALARS : SCALARS + 4] = min_omega2, two_zeta, two_zeta_posture, posture_stiffness
 
     def begin(self) -> None:
         """``mj_step1``: the forward pass of the positions and velocities the step starts from."""
@@ -202,30 +244,16 @@ class ArmServo:
         """The arm's terms after :meth:`begin`, as :meth:`ArmModel.state <ktdsl.robot.control.arm_model.ArmModel.state>`
         gives them; ``q`` and ``dq`` are the data's own (MuJoCo's pass was made at them)."""
         del q, dq
-        arm_state_into(*self._terms, self.data.qvel, *self._sparse, *self._scratch, *self._outputs, masses)
-        if not masses:
-            return ArmState(pin.SE3(self.pose), self.jacobian.copy(), self.dj_dq.copy(), None, None, self.nle.copy())
-        mass_inverse_into(self.mass_inv, self.mass)
+        work = self.work
+        arm_state_into(self.integers, work, masses)
+        mass = work[MASS : MASS + 49].reshape(7, 7).copy() if masses else None
+        mass_inv = work[MASS_INV : MASS_INV + 49].reshape(7, 7).copy() if masses else None
         return ArmState(
-            pin.SE3(self.pose), self.jacobian.copy(), self.dj_dq.copy(), self.mass.copy(), self.mass_inv.copy(),
-            self.nle.copy(),
+            pin.SE3(work[POSE : POSE + 16].reshape(4, 4)), work[JACOBIAN : JACOBIAN + 42].reshape(6, 7).copy(),
+            work[DJ_DQ : DJ_DQ + 6].copy(), mass, mass_inv, work[NLE : NLE + 7].copy(),
         )  # fmt: skip
 
     def finish(self, tau: np.ndarray) -> None:
         """Command ``tau`` (7,), N·m, and ``mj_step2``: the rest of the physics step."""
         self.arm.apply(tau)
         mujoco.mj_step2(self.model, self.data)
-
-    def impedance_step(self, held: np.ndarray, age: float, redesign: bool, design: tuple, law: tuple) -> np.ndarray:
-        """One physics step under the impedance law (:func:`impedance_step`); returns the torque (7,) it applied.
-
-        ``held``: the set-point as :func:`advance_reference_into` reads it; ``design``: Λ, D, Nᵀ, D₀ (made anew in
-        place when ``redesign``); ``law``: √K, ω²_min, 2ζ, 2ζ₀, K, K₀, q₀, the torque limits.
-        """
-        qpos, qvel, ctrl = self._motors
-        tau = np.empty(7)
-        impedance_step(
-            *self._terms, qpos, qvel, ctrl, *self._sparse, *self._scratch, *self._outputs, self.mass_inv, held, age,
-            redesign, *design, *law, tau,
-        )  # fmt: skip
-        return tau

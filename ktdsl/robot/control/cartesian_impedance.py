@@ -10,7 +10,7 @@ import pinocchio as pin
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
-from ktdsl.robot.control.arm_servo import ArmServo, advance_reference_into
+from ktdsl.robot.control.arm_servo import ArmServo, advance_reference_into, impedance_step
 from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base, task_space_design
 
 DESIGN_PERIOD = 0.01
@@ -147,6 +147,14 @@ class CartesianImpedance:
         """The last design; :meth:`torque` makes it."""
         self._designed_at = -float("inf")
         self._design_expires = -float("inf")
+        self._servo = self.dynamics if isinstance(self.dynamics, ArmServo) else None
+        self._servo_design: TaskSpaceDesign | None = None
+        if self._servo is not None:
+            self._servo_design = TaskSpaceDesign(*self._servo.design)
+            self._servo.set_law(
+                self._sqrt_k, self._min_omega2, self._two_zeta, self._two_zeta_posture, self.stiffness,
+                g.nullspace_stiffness, self._torque_high,
+            )  # fmt: skip
 
     def torque(
         self, q: np.ndarray, dq: np.ndarray, reference: CartesianReference, t: float | None = None
@@ -166,32 +174,26 @@ class CartesianImpedance:
             self._designed(t)
         return self.torque_at(state, q, dq, reference)
 
-    def step(self, held: np.ndarray, age: float, t: float) -> np.ndarray:
+    def step(self, held: np.ndarray, age: float, t: float) -> None:
         """One physics step of the simulated arm under this law, as one compiled call (``dynamics`` must be an
-        :class:`~ktdsl.robot.control.arm_servo.ArmServo`); returns the torque (7,) applied.
+        :class:`~ktdsl.robot.control.arm_servo.ArmServo`); the torque applied is then the arm's ``tau``.
 
         ``held``: the set-point (:meth:`CartesianReference.packed`), carried on by ``age`` s. The torque is the
         one :meth:`torque` gives after :meth:`ArmServo.begin <ktdsl.robot.control.arm_servo.ArmServo.begin>` with
         that reference carried on (:meth:`CartesianReference.carried_on`), to the bit.
         """
-        servo = self.dynamics
-        assert isinstance(servo, ArmServo), "step needs the simulated arm's servo as the dynamics"
-        fresh = self._design_due(t) or self.design is None
-        design = self.design
-        if fresh:
-            design = TaskSpaceDesign(np.empty((6, 6)), np.empty((6, 6)), np.empty((7, 7)), np.empty(7))
-        law = (
-            self._sqrt_k, self._min_omega2, self._two_zeta, self._two_zeta_posture, self.stiffness,
-            self.gains.nullspace_stiffness, self.posture, self._torque_high,
-        )  # fmt: skip
+        servo = self._servo
+        if servo is None:
+            raise RobotError("CartesianImpedance.step needs the simulated arm's servo as its dynamics")
+        # A design the general path made (during a blend) is not in the servo's workspace: make it there.
+        fresh = not self._designed_at <= t < self._design_expires or self.design is not self._servo_design
         try:
-            tau = servo.impedance_step(held, age, fresh, design, law)
+            impedance_step(servo.integers, servo.work, held, self.posture, age, fresh)
         except np.linalg.LinAlgError as error:
             raise RobotError(f"The task-space design failed at q = {servo.arm.q.tolist()}: {error}") from None
         if fresh:
-            self.design = design
+            self.design = self._servo_design
             self._designed(t)
-        return tau
 
     def _design_due(self, t: float | None) -> bool:
         """Whether the design is to be made anew at ``t`` (always without a time, or outside the period)."""

@@ -56,8 +56,10 @@ class ModeSwitch:
         self.reference: CartesianReference | None = None
         """The impedance set-point (base frame), ``None`` until an impedance mode is entered."""
         self._packed: np.ndarray | None = None
+        """The set-point as the servo reads it (:meth:`CartesianReference.packed`)."""
         self._reference_time: float | None = None
         """When the set-point is exactly the reference (None: always, it is not carried on)."""
+        self._blend_end = -float("inf")
 
     @property
     def mode(self) -> ControlMode:
@@ -74,6 +76,7 @@ class ModeSwitch:
             return
         self._previous, self._previous_reference = self._mode, self.reference
         self._switch_time = t
+        self._blend_end = t + self.blend_time
         self._mode = mode
         if self._previous is not ControlMode.TEACH:
             # The law being faded out tracks its set-point where it was at the switch.
@@ -97,16 +100,16 @@ class ModeSwitch:
         self._set_reference(reference, at)
 
     def _set_reference(self, reference: CartesianReference, at: float | None) -> None:
-        self.reference, self._reference_time = reference, at
-        self._packed = None if at is None else reference.packed()
+        self.reference, self._reference_time, self._packed = reference, at, reference.packed()
 
     def _age(self, t: float) -> float:
-        assert self._reference_time is not None
-        return min(t - self._reference_time, MAX_EXTRAPOLATION)
+        """s the set-point is carried on at ``t``."""
+        at = self._reference_time
+        return 0.0 if at is None else min(t - at, MAX_EXTRAPOLATION)
 
     def _reference_at(self, t: float) -> CartesianReference | None:
         """The set-point carried on to ``t``."""
-        if self._packed is None:
+        if self._reference_time is None or self._packed is None:
             return self.reference
         return CartesianReference.carried_on(self._packed, self._age(t))
 
@@ -116,20 +119,19 @@ class ModeSwitch:
         self._blending = self._previous is not None and s < 1.0
         return s
 
-    def step(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """One physics step of the simulated arm at time ``t`` (``q``, ``dq`` its joints, (7,)) under the current
-        law; returns the torque (7,) applied. The impedance law alone is one compiled call."""
+    def step(self, t: float) -> None:
+        """One physics step of the simulated arm at time ``t`` under the current law (the torque applied is then
+        the arm's ``tau``). The impedance law alone, outside a blend, is one compiled call."""
         servo = self.servo
         if servo is None:
             raise RobotError("ModeSwitch.step needs the simulated arm's servo")
-        if self._mode is not ControlMode.TEACH and self.reference is not None and self._blend_progress(t) >= 1.0:
-            held = self.reference.packed() if self._packed is None else self._packed
-            age = 0.0 if self._packed is None else self._age(t)
-            return self.impedance.step(held, age, t)
+        if t >= self._blend_end and self._mode is not ControlMode.TEACH and self._packed is not None:
+            self._blending = False
+            self.impedance.step(self._packed, self._age(t), t)
+            return
+        arm = servo.arm
         servo.begin()
-        tau = self.torque(t, q, dq)
-        servo.finish(tau)
-        return tau
+        servo.finish(self.torque(t, arm.q, arm.dq))
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), at time ``t`` for joint state ``q``, ``dq`` (shape (7,))."""

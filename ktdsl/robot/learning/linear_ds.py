@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 from ktdsl.errors import RobotError
 from ktdsl.robot.geometry.rotations import rotate, rotation_vector
 from ktdsl.robot.geometry.shapes import as_array
-from ktdsl.robot.learning.motion_kernels import FOA_OUT, fixed_speed_step
+from ktdsl.robot.learning.motion_kernels import FOA_OUT, fixed_speed_steps
 
 DEFAULT_SETTLE_TIME = 0.1
 """T_s, s: from 1 cm off to under 1 mm in about 0.25 s."""
@@ -73,12 +73,16 @@ class LinearDS:
         twist = np.zeros(6) if twist is None else as_array("twist", twist, (6,)).copy()
         return LinearDSState(pose, twist, np.zeros(6))
 
-    def step(self, state: LinearDSState, goal: ArrayLike, dt: float) -> LinearDSState:
-        """Advance by ``dt`` s toward ``goal`` (7,), the end pose in world coordinates now."""
+    def step(self, state: LinearDSState, goal: ArrayLike, dt: float, steps: int = 1) -> LinearDSState:
+        """Advance by ``steps`` steps of ``dt`` s toward ``goal`` (7,), the end pose in world coordinates now."""
         goal = np.asarray(goal, dtype=float)
         if self.speed == 0.0:
-            return self._step_linear(state, goal, dt)
-        return self._step_fixed_speed(state, goal, dt)
+            for _ in range(steps):
+                state = self._step_linear(state, goal, dt)
+            return state
+        out = np.empty(FOA_OUT)
+        fixed_speed_steps(out, state.pose, state.twist, goal, self.speed, self.settle_time, self.max_angular_speed, dt, steps)
+        return LinearDSState(out[:7], out[7:13], out[13:])
 
     def _step_linear(self, state: LinearDSState, goal: np.ndarray, dt: float) -> LinearDSState:
         p, q = state.pose[:3], state.pose[3:]
@@ -87,8 +91,3 @@ class LinearDS:
         twist = state.twist + accel * dt
         pose = np.concatenate([p + twist[:3] * dt, rotate(q, twist[3:] * dt)])
         return LinearDSState(pose, twist, accel)
-
-    def _step_fixed_speed(self, state: LinearDSState, goal: np.ndarray, dt: float) -> LinearDSState:
-        out = np.empty(FOA_OUT)
-        fixed_speed_step(out, state.pose, state.twist, goal, self.speed, self.settle_time, self.max_angular_speed, dt)
-        return LinearDSState(out[:7], out[7:13], out[13:])

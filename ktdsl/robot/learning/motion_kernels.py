@@ -94,6 +94,33 @@ def pose_dmp_step(
 
 
 @njit(cache=True, nogil=True)
+def pose_dmp_steps(
+    out, p, q, twist, s, centers, widths, weights, frame_rotation, goal, goal_rotation, start_error, stiffness,
+    damping, gamma, tau, dt, steps,
+):  # fmt: skip
+    """``steps`` (≥ 1) steps of :func:`pose_dmp_step` in one call: a set-point period's, at the physics step."""
+    pose_dmp_step(
+        out, p, q, twist, s, centers, widths, weights, frame_rotation, goal, goal_rotation, start_error, stiffness,
+        damping, gamma, tau, dt,
+    )  # fmt: skip
+    for _ in range(steps - 1):
+        state = out.copy()
+        pose_dmp_step(
+            out, state[:3], state[3:7], state[7:13], state[19], centers, widths, weights, frame_rotation, goal,
+            goal_rotation, start_error, stiffness, damping, gamma, tau, dt,
+        )  # fmt: skip
+
+
+@njit(cache=True, nogil=True)
+def fixed_speed_steps(out, pose, twist, goal, speed, settle_time, max_angular_speed, dt, steps):
+    """``steps`` (≥ 1) steps of :func:`fixed_speed_step` in one call: a set-point period's, at the physics step."""
+    fixed_speed_step(out, pose, twist, goal, speed, settle_time, max_angular_speed, dt)
+    for _ in range(steps - 1):
+        state = out.copy()
+        fixed_speed_step(out, state[:7], state[7:13], goal, speed, settle_time, max_angular_speed, dt)
+
+
+@njit(cache=True, nogil=True)
 def fixed_speed_step(
     out: np.ndarray,
     pose: np.ndarray,

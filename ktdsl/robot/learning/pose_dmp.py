@@ -21,7 +21,7 @@ from ktdsl.grammar.model import Atom, Primitive, Term
 from ktdsl.robot.geometry.rotations import matrix_to_quat, quat_to_matrix
 from ktdsl.robot.geometry.shapes import as_array
 from ktdsl.robot.learning.dmp import FitSettings, PositionDMP
-from ktdsl.robot.learning.motion_kernels import POSE_DMP_OUT, pose_dmp_step
+from ktdsl.robot.learning.motion_kernels import POSE_DMP_OUT, pose_dmp_steps
 from ktdsl.robot.learning.quaternion_dmp import QuaternionDMP
 
 DECIMALS = 4
@@ -111,9 +111,10 @@ class PoseDMP:
         return PoseTarget(goal, goal_rotation, self.position.stiffness * error)
 
     def step(
-        self, state: PoseDMPState, dt: float, target: PoseTarget, tau: float, rotation: np.ndarray
+        self, state: PoseDMPState, dt: float, target: PoseTarget, tau: float, rotation: np.ndarray, steps: int = 1
     ) -> PoseDMPState:
-        """Advance by ``dt`` s toward ``target``; ``rotation`` (3, 3) turns the forcing terms into the world.
+        """Advance by ``steps`` steps of ``dt`` s toward ``target``; ``rotation`` (3, 3) turns the forcing terms into
+        the world.
 
         This is :meth:`PositionDMP.step <ktdsl.robot.learning.dmp.PositionDMP.step>` and :meth:`QuaternionDMP.step
         <ktdsl.robot.learning.quaternion_dmp.QuaternionDMP.step>` at once, on 6-vectors [position, rotation vector],
@@ -122,7 +123,7 @@ class PoseDMP:
         """
         position = self.position
         out = np.empty(POSE_DMP_OUT)
-        pose_dmp_step(
+        pose_dmp_steps(
             out,
             state.p,
             state.q,
@@ -140,6 +141,7 @@ class PoseDMP:
             position.gamma,
             tau,
             dt,
+            steps,
         )
         return PoseDMPState(out[:3], out[3:7], out[7:13], out[13:19], float(out[19]))
 

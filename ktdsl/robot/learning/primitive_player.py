@@ -250,21 +250,17 @@ class PrimitivePlayer:
         now = self._now()
         goal, target = self._shifted_goal(now)
         if self._dmp is None:
-            for _ in range(steps):
-                self._foa = self._ds.step(self._foa, goal, dt)
-                self.elapsed += dt
+            self._foa = self._ds.step(self._foa, goal, dt, steps)
             if self._clearance is not None:
                 self._foa = self._clearance.keep(self._foa, self._radius_for(goal))
             self._reference = Reference(*self._foa)
         else:
             # The state stays in the world; the goal and the forcing term are turned in from the frame.
             assert target is not None
-            state = self._pose_state
-            for _ in range(steps):
-                state = self._dmp.step(state, dt, target, self.speed, now.frame.rotation)
-                self.elapsed += dt
-            self._pose_state = state
+            state = self._pose_state = self._dmp.step(self._pose_state, dt, target, self.speed, now.frame.rotation, steps)
             self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
+        for _ in range(steps):
+            self.elapsed += dt
         return self._reference
 
     def _radius_for(self, goal: np.ndarray) -> float:

@@ -161,7 +161,7 @@ class SimRobotManager:
 
     def step(self) -> None:
         """One physics step: perception (and segmentation) when due, the control law, the gripper, mj_step."""
-        data, arm = self.world.data, self.arm
+        data = self.world.data
         if self.perception.update(self._held):
             self._held = self._grasped()
             self._notice_dropped()
@@ -170,11 +170,12 @@ class SimRobotManager:
             self._notice_lifted()
             if self._segmenter is not None:
                 self._observe_demonstration()
-        now = float(data.time)
+        now = data.time
         if now >= self._next_setpoint:
             self._send_setpoint(now)
-        self._settle_gripper()
-        self.control.step(now, arm.q, arm.dq)
+        if self._pending_gripper is not None:
+            self._settle_gripper()
+        self.control.step(now)
 
     def _send_setpoint(self, now: float) -> None:
         """The next set-point to the arm's servo (see arm_servo.py): the motion's reference one set-point period on,

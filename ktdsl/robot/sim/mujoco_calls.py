@@ -52,6 +52,28 @@ def _emit_call(builder, address, pointers, integers=()):
 
 
 @intrinsic
+def float_pointer(typingctx, address):
+    """The int64 ``address`` as a ``float64*``, for ``numba.carray`` over one of MuJoCo's arrays."""
+    del typingctx
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], ir.DoubleType().as_pointer())
+
+    return types.CPointer(types.float64)(address), codegen
+
+
+@intrinsic
+def int_pointer(typingctx, address):
+    """The int64 ``address`` as an ``int32*`` (MuJoCo's ``int`` arrays)."""
+    del typingctx
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], ir.IntType(32).as_pointer())
+
+    return types.CPointer(types.int32)(address), codegen
+
+
+@intrinsic
 def call_model_data(typingctx, address, model, data):
     """``f(m, d)`` for ``mj_step1`` and ``mj_step2``; every argument an address (int64)."""
     del typingctx, model, data
