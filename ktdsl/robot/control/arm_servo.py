@@ -153,10 +153,20 @@ def advance_reference_into(rotation, translation, twist, held, age):
             rotation[i, j] = step[i, 0] * held[j] + step[i, 1] * held[3 + j] + step[i, 2] * held[6 + j]
 
 
+BLEND_NONE, BLEND_TORQUE, BLEND_IMPEDANCE = 0, 1, 2
+"""What :func:`impedance_step` fades out: nothing, a torque given (gravity compensation), the law at another set-point."""
+NO_SETPOINT, NO_TORQUE = np.zeros(24), np.zeros(7)
+"""The ``before_held`` and ``before_torque`` of a step that blends nothing."""
+
+
 @njit(cache=True, nogil=True)
-def impedance_step(integers, work, held, posture, age, redesign):
+def impedance_step(integers, work, held, posture, age, redesign, alpha, before_kind, before_held, before_torque):
     """One physics step under the impedance law: ``mj_step1``, the arm's terms, the design when ``redesign``,
     the set-point ``held`` carried on by ``age`` s, the law (into ``work[TAU]`` and the arm's motors), ``mj_step2``.
+
+    During a mode switch's blend the torque is ``alpha``·τ + (1 − ``alpha``)·τ_before, where τ_before is
+    ``before_torque`` (``before_kind`` :data:`BLEND_TORQUE`) or the law at the set-point ``before_held``
+    (:data:`BLEND_IMPEDANCE`), as :meth:`~ktdsl.robot.control.mode_switch.ModeSwitch.torque` blends them.
 
     The same kernels as :meth:`ArmServo.state` with
     :meth:`~ktdsl.robot.control.cartesian_impedance.CartesianImpedance.torque`, in the same order, so the
@@ -181,11 +191,24 @@ def impedance_step(integers, work, held, posture, age, redesign):
     q = carray(float_pointer(integers[AT_QPOS]), 7)
     dq = carray(float_pointer(integers[AT_QVEL]), 7)
     tau = work[TAU : TAU + 7]
+    pose = work[POSE : POSE + 16].reshape((4, 4))
+    dj_dq, nle = work[DJ_DQ : DJ_DQ + 6], work[NLE : NLE + 7]
+    stiffness, torque_limits = work[STIFFNESS : STIFFNESS + 6], work[TORQUE_LIMITS : TORQUE_LIMITS + 7]
     impedance_torque(
-        tau, work[POSE : POSE + 16].reshape((4, 4)), rotation, translation, jacobian, q, dq, work[DJ_DQ : DJ_DQ + 6],
-        work[NLE : NLE + 7], twist, held[18:], inertia, damping, projector_t, posture_damping,
-        work[STIFFNESS : STIFFNESS + 6], posture_stiffness, posture, work[TORQUE_LIMITS : TORQUE_LIMITS + 7],
+        tau, pose, rotation, translation, jacobian, q, dq, dj_dq, nle, twist, held[18:], inertia, damping, projector_t,
+        posture_damping, stiffness, posture_stiffness, posture, torque_limits,
     )  # fmt: skip
+    if before_kind != BLEND_NONE:
+        before = before_torque
+        if before_kind == BLEND_IMPEDANCE:
+            before = np.empty(7)
+            impedance_torque(
+                before, pose, before_held[:9].reshape((3, 3)), before_held[9:12], jacobian, q, dq, dj_dq, nle,
+                before_held[12:18], before_held[18:], inertia, damping, projector_t, posture_damping, stiffness,
+                posture_stiffness, posture, torque_limits,
+            )  # fmt: skip
+        for j in range(7):
+            tau[j] = alpha * tau[j] + (1.0 - alpha) * before[j]
     ctrl = carray(float_pointer(integers[AT_CTRL]), 7)
     for j in range(7):
         ctrl[j] = tau[j]

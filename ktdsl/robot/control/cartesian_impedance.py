@@ -10,7 +10,14 @@ import pinocchio as pin
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel, ArmState
-from ktdsl.robot.control.arm_servo import ArmServo, advance_reference_into, impedance_step
+from ktdsl.robot.control.arm_servo import (
+    BLEND_NONE,
+    NO_SETPOINT,
+    NO_TORQUE,
+    ArmServo,
+    advance_reference_into,
+    impedance_step,
+)
 from ktdsl.robot.control.impedance_kernel import impedance_torque, reference_to_base, task_space_design
 
 DESIGN_PERIOD = 0.01
@@ -174,13 +181,23 @@ class CartesianImpedance:
             self._designed(t)
         return self.torque_at(state, q, dq, reference)
 
-    def step(self, held: np.ndarray, age: float, t: float) -> None:
+    def step(
+        self,
+        held: np.ndarray,
+        age: float,
+        t: float,
+        alpha: float = 1.0,
+        before_kind: int = BLEND_NONE,
+        before_held: np.ndarray = NO_SETPOINT,
+        before_torque: np.ndarray = NO_TORQUE,
+    ) -> None:
         """One physics step of the simulated arm under this law, as one compiled call (``dynamics`` must be an
         :class:`~ktdsl.robot.control.arm_servo.ArmServo`); the torque applied is then the arm's ``tau``.
 
         ``held``: the set-point (:meth:`CartesianReference.packed`), carried on by ``age`` s. The torque is the
         one :meth:`torque` gives after :meth:`ArmServo.begin <ktdsl.robot.control.arm_servo.ArmServo.begin>` with
-        that reference carried on (:meth:`CartesianReference.carried_on`), to the bit.
+        that reference carried on (:meth:`CartesianReference.carried_on`), to the bit. ``alpha`` and the
+        ``before_*`` arguments blend another law out (:func:`~ktdsl.robot.control.arm_servo.impedance_step`).
         """
         servo = self._servo
         if servo is None:
@@ -188,7 +205,9 @@ class CartesianImpedance:
         # A design the general path made (during a blend) is not in the servo's workspace: make it there.
         fresh = not self._designed_at <= t < self._design_expires or self.design is not self._servo_design
         try:
-            impedance_step(servo.integers, servo.work, held, self.posture, age, fresh)
+            impedance_step(
+                servo.integers, servo.work, held, self.posture, age, fresh, alpha, before_kind, before_held, before_torque
+            )
         except np.linalg.LinAlgError as error:
             raise RobotError(f"The task-space design failed at q = {servo.arm.q.tolist()}: {error}") from None
         if fresh:

@@ -6,7 +6,7 @@ import numpy as np
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel
-from ktdsl.robot.control.arm_servo import MAX_EXTRAPOLATION, ArmServo
+from ktdsl.robot.control.arm_servo import BLEND_IMPEDANCE, BLEND_TORQUE, MAX_EXTRAPOLATION, ArmServo
 from ktdsl.robot.control.cartesian_impedance import CartesianImpedance, CartesianReference
 from ktdsl.robot.control.gravity_compensation import GravityCompensation
 from ktdsl.runtime.interface import ControlMode
@@ -59,7 +59,6 @@ class ModeSwitch:
         """The set-point as the servo reads it (:meth:`CartesianReference.packed`)."""
         self._reference_time: float | None = None
         """When the set-point is exactly the reference (None: always, it is not carried on)."""
-        self._blend_end = -float("inf")
 
     @property
     def mode(self) -> ControlMode:
@@ -76,7 +75,6 @@ class ModeSwitch:
             return
         self._previous, self._previous_reference = self._mode, self.reference
         self._switch_time = t
-        self._blend_end = t + self.blend_time
         self._mode = mode
         if self._previous is not ControlMode.TEACH:
             # The law being faded out tracks its set-point where it was at the switch.
@@ -121,17 +119,24 @@ class ModeSwitch:
 
     def step(self, t: float) -> None:
         """One physics step of the simulated arm at time ``t`` under the current law (the torque applied is then
-        the arm's ``tau``). The impedance law alone, outside a blend, is one compiled call."""
+        the arm's ``tau``): the same torque as :meth:`torque`, to the bit. The impedance law, alone or blending
+        another out, is one compiled call; teaching (gravity compensation) is the general step."""
         servo = self.servo
         if servo is None:
             raise RobotError("ModeSwitch.step needs the simulated arm's servo")
-        if t >= self._blend_end and self._mode is not ControlMode.TEACH and self._packed is not None:
-            self._blending = False
-            self.impedance.step(self._packed, self._age(t), t)
-            return
         arm = servo.arm
-        servo.begin()
-        servo.finish(self.torque(t, arm.q, arm.dq))
+        if self._mode is ControlMode.TEACH or self._packed is None:
+            servo.begin()
+            servo.finish(self.torque(t, arm.q, arm.dq))
+            return
+        held, age = self._packed, self._age(t)
+        s = self._blend_progress(t)
+        if not self._blending:
+            self.impedance.step(held, age, t)
+        elif self._previous is ControlMode.TEACH or self._previous_reference is None:
+            self.impedance.step(held, age, t, _smoothstep(s), BLEND_TORQUE, before_torque=self.gravity.torque(arm.q, arm.dq))
+        else:
+            self.impedance.step(held, age, t, _smoothstep(s), BLEND_IMPEDANCE, before_held=self._previous_reference.packed())
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), at time ``t`` for joint state ``q``, ``dq`` (shape (7,))."""
