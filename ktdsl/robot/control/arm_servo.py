@@ -137,15 +137,20 @@ def mass_inverse_into(out, mass):
 
 
 @njit(cache=True, nogil=True)
-def advance_reference_into(rotation, translation, twist, held, age):
+def advance_reference_into(rotation, translation, twist, accel, held, age):
     """The set-point ``held`` = [R (9), p (3), twist (6), accel (6)] carried on by ``age`` s (negative: back),
-    along its twist and acceleration: p + v·t + ½a·t², exp((ω + ½α·t)·t)·R, twist + accel·t."""
+    along its twist and acceleration: p + v·t + ½a·t², exp((ω + ½α·t)·t)·R, twist + accel·t. Beyond
+    :data:`MAX_EXTRAPOLATION` it stops there, at rest (no set-point followed: the watchdog)."""
+    stopped = age > MAX_EXTRAPOLATION
+    if stopped:
+        age = MAX_EXTRAPOLATION
     turn = np.empty(3)
     for i in range(3):
         translation[i] = held[9 + i] + (held[12 + i] + 0.5 * held[18 + i] * age) * age
         turn[i] = (held[15 + i] + 0.5 * held[21 + i] * age) * age
     for i in range(6):
-        twist[i] = held[12 + i] + held[18 + i] * age
+        twist[i] = 0.0 if stopped else held[12 + i] + held[18 + i] * age
+        accel[i] = 0.0 if stopped else held[18 + i]
     step = np.empty((3, 3))
     exp3_into(step, turn)
     for i in range(3):
@@ -186,8 +191,8 @@ def impedance_step(integers, work, held, posture, age, redesign, alpha, before_k
         task_space_design(inertia, damping, projector_t, jacobian, mass_inv, sqrt_k, min_omega2, two_zeta)
         for j in range(7):
             posture_damping[j] = two_zeta_posture * math.sqrt(posture_stiffness * work[MASS + 8 * j])
-    rotation, translation, twist = np.empty((3, 3)), np.empty(3), np.empty(6)
-    advance_reference_into(rotation, translation, twist, held, age)
+    rotation, translation, twist, accel = np.empty((3, 3)), np.empty(3), np.empty(6), np.empty(6)
+    advance_reference_into(rotation, translation, twist, accel, held, age)
     q = carray(float_pointer(integers[AT_QPOS]), 7)
     dq = carray(float_pointer(integers[AT_QVEL]), 7)
     tau = work[TAU : TAU + 7]
@@ -195,7 +200,7 @@ def impedance_step(integers, work, held, posture, age, redesign, alpha, before_k
     dj_dq, nle = work[DJ_DQ : DJ_DQ + 6], work[NLE : NLE + 7]
     stiffness, torque_limits = work[STIFFNESS : STIFFNESS + 6], work[TORQUE_LIMITS : TORQUE_LIMITS + 7]
     impedance_torque(
-        tau, pose, rotation, translation, jacobian, q, dq, dj_dq, nle, twist, held[18:], inertia, damping, projector_t,
+        tau, pose, rotation, translation, jacobian, q, dq, dj_dq, nle, twist, accel, inertia, damping, projector_t,
         posture_damping, stiffness, posture_stiffness, posture, torque_limits,
     )  # fmt: skip
     if before_kind != BLEND_NONE:

@@ -69,9 +69,9 @@ class CartesianReference(NamedTuple):
     @classmethod
     def carried_on(cls, packed: np.ndarray, age: float) -> CartesianReference:
         """The set-point ``packed`` carried on by ``age`` s along its twist and acceleration (see arm_servo.py)."""
-        rotation, translation, twist = np.empty((3, 3)), np.empty(3), np.empty(6)
-        advance_reference_into(rotation, translation, twist, packed, age)
-        return cls(rotation, translation, twist, packed[18:].copy())
+        rotation, translation, twist, accel = np.empty((3, 3)), np.empty(3), np.empty(6), np.empty(6)
+        advance_reference_into(rotation, translation, twist, accel, packed, age)
+        return cls(rotation, translation, twist, accel)
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ import numpy as np
 
 from ktdsl.errors import RobotError
 from ktdsl.robot.control.arm_model import ArmModel
-from ktdsl.robot.control.arm_servo import BLEND_IMPEDANCE, BLEND_TORQUE, MAX_EXTRAPOLATION, ArmServo
+from ktdsl.robot.control.arm_servo import BLEND_IMPEDANCE, BLEND_TORQUE, ArmServo
 from ktdsl.robot.control.cartesian_impedance import CartesianImpedance, CartesianReference
 from ktdsl.robot.control.gravity_compensation import GravityCompensation
 from ktdsl.runtime.interface import ControlMode
@@ -91,7 +91,7 @@ class ModeSwitch:
         """Set the impedance set-point for ``EXECUTE`` (the next primitive sample, base frame).
 
         ``at``: the time, s, at which ``reference`` is exact; :meth:`torque` and :meth:`step` carry it on along
-        its twist and acceleration from there (up to ``MAX_EXTRAPOLATION``). Without it, it is used as it is.
+        its twist and acceleration from there (for ``MAX_EXTRAPOLATION`` at most). Without it, it is used as it is.
         """
         if self._mode is not ControlMode.EXECUTE:
             raise RobotError(f"A reference can only be tracked in execute mode; the arm is in {self._mode.value}")
@@ -103,7 +103,7 @@ class ModeSwitch:
     def _age(self, t: float) -> float:
         """s the set-point is carried on at ``t``."""
         at = self._reference_time
-        return 0.0 if at is None else min(t - at, MAX_EXTRAPOLATION)
+        return 0.0 if at is None else t - at
 
     def _reference_at(self, t: float) -> CartesianReference | None:
         """The set-point carried on to ``t``."""
