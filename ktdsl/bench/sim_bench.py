@@ -16,7 +16,7 @@ from ktdsl.grammar.params import Params
 from ktdsl.robot.control.cartesian_impedance import DESIGN_PERIOD
 from ktdsl.robot.manager.robot_manager import SimRobotManager
 from ktdsl.robot.manager.session import TICK
-from ktdsl.robot.sim.world import build_world
+from ktdsl.robot.sim.world import World, build_world
 from ktdsl.runtime.interface import ControlMode
 
 SWING = 0.15
@@ -81,7 +81,9 @@ def warm_up(scene: str | Path, seed: int = 0) -> float:
     return time.process_time() - start
 
 
-def bench_sim(scene: str | Path, seconds: float = 5.0, particles: bool = True, seed: int = 0) -> SimBenchResult:
+def bench_sim(
+    scene: str | Path, seconds: float = 5.0, particles: bool = True, seed: int = 0, rounds: int = 1
+) -> SimBenchResult:
     """Time ``seconds`` of simulation of the whole robot stack moving the TCP back and forth (one thread).
 
     Call :func:`warm_up` first: otherwise the first case also pays the one-off loading of the compiled kernels.
@@ -90,7 +92,26 @@ def bench_sim(scene: str | Path, seconds: float = 5.0, particles: bool = True, s
     ``mj_step`` alone: the physics the stack paid for, without the Python around it. MuJoCo is
     deterministic, so the replay must end in exactly the state the stack did; if not, the two timings
     would not be of the same motion and an error says so.
+
+    ``rounds``: the stack and the replay each run that many times, on fresh worlds (the same motion each time,
+    checked), and the least CPU time of each counts, as ``timeit`` takes the best of its repeats: on a shared
+    machine a neighbour's load only ever adds time.
     """
+    if rounds < 1:
+        raise RobotError(f"Expected at least one round, got {rounds}")
+    runs = [_run_stack(scene, seconds, particles, seed) for _ in range(rounds)]
+    commands, world = runs[0][3], runs[0][4]
+    if any(not np.array_equal(run[3], commands) for run in runs[1:]):
+        raise RobotError(f"{scene}: the rounds did not repeat the same motion; timings not comparable")
+    physics = min(_replay(scene, seed, particles, commands, world.data) for _ in range(rounds))
+    sim_seconds, wall, cpu = runs[0][0], min(run[1] for run in runs), min(run[2] for run in runs)
+    return SimBenchResult(particles, sim_seconds, len(commands), wall, cpu, physics)
+
+
+def _run_stack(
+    scene: str | Path, seconds: float, particles: bool, seed: int
+) -> tuple[float, float, float, np.ndarray, World]:
+    """Sim s, wall s and CPU s of the stack's swing, the commands it applied (a row a step) and its world."""
     world = build_world(scene, seed=seed, particles=particles)
     params = Params()
     robot = SimRobotManager(world, params)
@@ -116,8 +137,7 @@ def bench_sim(scene: str | Path, seconds: float = 5.0, particles: bool = True, s
         commands[steps] = world.data.ctrl
         steps += 1
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
-    physics = _replay(scene, seed, particles, commands[:steps], world.data)
-    return SimBenchResult(particles, float(robot.now() - sim_start), steps, wall, cpu, physics)
+    return float(robot.now() - sim_start), wall, cpu, commands[:steps], world
 
 
 def _replay(scene: str | Path, seed: int, particles: bool, commands: np.ndarray, reached: mujoco.MjData) -> float:

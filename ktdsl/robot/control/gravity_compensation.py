@@ -10,10 +10,11 @@ from ktdsl.robot.control.arm_model import ArmModel
 class GravityCompensation:
     """Commands τ = g(q) from the Pinocchio model.
 
-    Why Pinocchio and not MuJoCo's ``qfrc_bias``: the controller must run unchanged on a real arm, where
-    no simulator state exists, and it shares its model with the impedance law so a mode switch compares
-    like with like. Pinocchio's g(q) matches MuJoCo's to ~1e-14 N·m (tests/robot/control/test_arm_model.py), so
-    the arm still holds its pose. Coriolis terms are deliberately not compensated: a gravity-compensated
+    Why Pinocchio and not MuJoCo's ``qfrc_bias``: teaching is the same law on every arm, the simulated one and
+    a real one guided by hand, and its model is the one IK and the reach checks use. Pinocchio's g(q) matches
+    MuJoCo's to ~1e-14 N·m (tests/robot/control/test_arm_model.py), so the arm still holds its pose. (The
+    execution's impedance law is the arm's own: in simulation it runs in the arm's servo on MuJoCo's terms
+    of each step, arm_servo.py.) Coriolis terms are deliberately not compensated: a gravity-compensated
     LWR does not compensate them either, and the joint damping keeps the arm calm when let go.
     """
 

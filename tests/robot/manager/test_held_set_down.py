@@ -60,4 +60,5 @@ def test_a_set_down_against_the_tea_box_moves_clear_and_a_free_one_stays() -> No
     gap = np.linalg.norm(np.maximum(np.abs(landed - tea) - TEA_HALF, 0.0))
     assert gap >= bottle + SET_DOWN_GAP - 1e-9
     far = tea + np.array([0.0, 0.15])
-    assert not set_down_goal(robot, far).any()
+    # A clear place stays (the goal's quaternion to rounding: the frame change normalises it).
+    assert np.abs(set_down_goal(robot, far)).max() < 1e-12
