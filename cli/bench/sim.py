@@ -25,7 +25,7 @@ def bench_sim(
     seconds: Annotated[float, typer.Option(min=0.01, help="Sim s to time for each case.")] = 5.0,
     rounds: Annotated[
         int, typer.Option(min=1, max=20, help="Times each case and its replay run; the least CPU time counts.")
-    ] = 3,
+    ] = 5,
     output: Annotated[SimFormat, typer.Option("--format", help="text table, or JSON rows.")] = SimFormat.text,
 ) -> None:
     """Real-time factor of arm + scene + impedance control + perception, and of the same motion's physics alone.

@@ -160,7 +160,8 @@ class SimRobotManager:
     # The control loop ---------------------------------------------------------------------------------
 
     def step(self) -> None:
-        """One physics step: perception (and segmentation) when due, the control law, the gripper, mj_step."""
+        """One physics step: perception (and segmentation) when due, a set-point to the arm's servo every
+        :data:`~ktdsl.robot.control.arm_servo.SETPOINT_PERIOD`, the gripper, the servo's step under the control law."""
         data = self.world.data
         if self.perception.update(self._held):
             self._held = self._grasped()
