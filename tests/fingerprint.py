@@ -10,8 +10,10 @@ Each scenario is one call of the public entry points (``teach_task``, ``run_task
 bundled files: the pour, the coffee and the drinks library are taught first, then runs (cut short by
 ``max_time``) use what was learned. Two hashes are kept per scenario:
 
-- ``torques``: before every ``mj_step``, the actuator commands (``data.ctrl``), the applied wrenches
-  (the teacher's hand, ``data.xfrc_applied``) and the co-worker's mocap hand;
+- ``torques``: at every physics step of the arm (``ModeSwitch.step``, which runs the servo's ``mj_step1``,
+  the law and ``mj_step2``; the step leaves them as they were applied), the actuator commands
+  (``data.ctrl``), the applied wrenches (the teacher's hand, ``data.xfrc_applied``) and the co-worker's
+  mocap hand;
 - ``wm``: after every supervisor tick, every per-node array of the working memory (σ, λ, μ, e,
   releasers, posts, status), the supervisor's mode and each resource's winner.
 
@@ -33,6 +35,7 @@ from pathlib import Path
 
 import mujoco
 
+from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.runtime import wm as wm_module
 from ktdsl.runtime.supervisor import Supervisor
 
@@ -73,22 +76,23 @@ class _Hashes:
 
 @contextmanager
 def _watching(hashes: _Hashes) -> Iterator[None]:
-    """Hash around ``mujoco.mj_step`` and ``Supervisor.tick``, wherever in the package they are called."""
-    real_step, real_tick = mujoco.mj_step, Supervisor.tick
+    """Hash around ``ModeSwitch.step`` and ``Supervisor.tick``, wherever in the package they are called."""
+    real_step, real_tick = ModeSwitch.step, Supervisor.tick
 
-    def step(model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1) -> None:
-        hashes.step(data)
-        real_step(model, data, nstep)
+    def step(self: ModeSwitch, t: float) -> None:
+        real_step(self, t)
+        assert self.servo is not None
+        hashes.step(self.servo.data)
 
     def tick(self: Supervisor) -> None:
         real_tick(self)
         hashes.tick(self)
 
-    mujoco.mj_step, Supervisor.tick = step, tick
+    ModeSwitch.step, Supervisor.tick = step, tick
     try:
         yield
     finally:
-        mujoco.mj_step, Supervisor.tick = real_step, real_tick
+        ModeSwitch.step, Supervisor.tick = real_step, real_tick
 
 
 def _workspace() -> Path:

@@ -58,7 +58,8 @@ SQRT_K, STIFFNESS, TORQUE_LIMITS, TAU, SCALARS, SCRATCH = 313, 319, 325, 332, 33
 # MuJoCo's arrays the arm's entries are.
 FIRST_DOF, SITE, SITE_BODY, NV, NC = 6, 7, 8, 9, 10
 MODEL, DATA = 4, 5
-AT_SITE_XPOS, AT_SITE_XMAT, AT_QPOS, AT_QVEL, AT_CTRL, AT_M, AT_ROW_START, AT_ROW_COUNT, AT_COLUMNS, AT_BIAS = range(11, 21)
+AT_SITE_XPOS, AT_SITE_XMAT, AT_QPOS, AT_QVEL, AT_CTRL = range(11, 16)
+AT_M, AT_ROW_START, AT_ROW_COUNT, AT_COLUMNS, AT_BIAS = range(16, 21)
 _INTEGERS = 21
 
 
@@ -88,7 +89,9 @@ def arm_state_into(integers, work, masses):
     qvel = carray(float_pointer(integers[AT_QVEL]), 7)
     for i in range(3):
         pose[i, 3] = (
-            base[0, i] * (point[0] - base[0, 3]) + base[1, i] * (point[1] - base[1, 3]) + base[2, i] * (point[2] - base[2, 3])
+            base[0, i] * (point[0] - base[0, 3])
+            + base[1, i] * (point[1] - base[1, 3])
+            + base[2, i] * (point[2] - base[2, 3])
         )
         for j in range(3):
             pose[i, j] = base[0, i] * rotation[j] + base[1, i] * rotation[3 + j] + base[2, i] * rotation[6 + j]
@@ -159,7 +162,8 @@ def advance_reference_into(rotation, translation, twist, accel, held, age):
 
 
 BLEND_NONE, BLEND_TORQUE, BLEND_IMPEDANCE = 0, 1, 2
-"""What :func:`impedance_step` fades out: nothing, a torque given (gravity compensation), the law at another set-point."""
+"""What :func:`impedance_step` fades out: nothing, a torque given (gravity compensation), or the law at another
+set-point."""
 NO_SETPOINT, NO_TORQUE = np.zeros(24), np.zeros(7)
 """The ``before_held`` and ``before_torque`` of a step that blends nothing."""
 
@@ -225,7 +229,8 @@ class ArmServo:
 
     ``begin`` (``mj_step1``), :meth:`state`, a torque, ``finish`` (the motors and ``mj_step2``) is the general
     step, for any law or blend of laws; :func:`impedance_step` on :attr:`integers` and :attr:`work` is the same
-    for the impedance law alone, as one compiled call. Everything is in the arm's base frame, the frame of the Pinocchio model.
+    for the impedance law alone, as one compiled call. Everything is in the arm's base frame, the frame of the
+    Pinocchio model.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, arm: Arm, base: pin.SE3):
@@ -258,7 +263,8 @@ class ArmServo:
         self, sqrt_k: np.ndarray, min_omega2: float, two_zeta: float, two_zeta_posture: float,
         stiffness: np.ndarray, posture_stiffness: float, torque_limits: np.ndarray,
     ) -> None:  # fmt: skip
-        """The impedance law's constants :func:`impedance_step` uses: √K (6,), ω²_min, 2ζ, 2ζ₀, K (6,), K₀, limits (7,)."""
+        """The impedance law's constants :func:`impedance_step` uses: √K (6,), ω²_min, 2ζ, 2ζ₀, K (6,), K₀ and the
+        torque limits (7,)."""
         work = self.work
         work[SQRT_K : SQRT_K + 6], work[STIFFNESS : STIFFNESS + 6] = sqrt_k, stiffness
         work[TORQUE_LIMITS : TORQUE_LIMITS + 7] = torque_limits

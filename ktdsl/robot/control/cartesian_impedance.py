@@ -206,7 +206,8 @@ class CartesianImpedance:
         fresh = not self._designed_at <= t < self._design_expires or self.design is not self._servo_design
         try:
             impedance_step(
-                servo.integers, servo.work, held, self.posture, age, fresh, alpha, before_kind, before_held, before_torque
+                servo.integers, servo.work, held, self.posture, age, fresh, alpha, before_kind, before_held,
+                before_torque,
             )
         except np.linalg.LinAlgError as error:
             raise RobotError(f"The task-space design failed at q = {servo.arm.q.tolist()}: {error}") from None

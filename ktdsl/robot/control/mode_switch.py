@@ -134,9 +134,11 @@ class ModeSwitch:
         if not self._blending:
             self.impedance.step(held, age, t)
         elif self._previous is ControlMode.TEACH or self._previous_reference is None:
-            self.impedance.step(held, age, t, _smoothstep(s), BLEND_TORQUE, before_torque=self.gravity.torque(arm.q, arm.dq))
+            gravity = self.gravity.torque(arm.q, arm.dq)
+            self.impedance.step(held, age, t, _smoothstep(s), BLEND_TORQUE, before_torque=gravity)
         else:
-            self.impedance.step(held, age, t, _smoothstep(s), BLEND_IMPEDANCE, before_held=self._previous_reference.packed())
+            before = self._previous_reference.packed()
+            self.impedance.step(held, age, t, _smoothstep(s), BLEND_IMPEDANCE, before_held=before)
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), at time ``t`` for joint state ``q``, ``dq`` (shape (7,))."""

@@ -81,7 +81,9 @@ class LinearDS:
                 state = self._step_linear(state, goal, dt)
             return state
         out = np.empty(FOA_OUT)
-        fixed_speed_steps(out, state.pose, state.twist, goal, self.speed, self.settle_time, self.max_angular_speed, dt, steps)
+        fixed_speed_steps(
+            out, state.pose, state.twist, goal, self.speed, self.settle_time, self.max_angular_speed, dt, steps
+        )
         return LinearDSState(out[:7], out[7:13], out[13:])
 
     def _step_linear(self, state: LinearDSState, goal: np.ndarray, dt: float) -> LinearDSState:

@@ -257,7 +257,8 @@ class PrimitivePlayer:
         else:
             # The state stays in the world; the goal and the forcing term are turned in from the frame.
             assert target is not None
-            state = self._pose_state = self._dmp.step(self._pose_state, dt, target, self.speed, now.frame.rotation, steps)
+            rotation = now.frame.rotation
+            state = self._pose_state = self._dmp.step(self._pose_state, dt, target, self.speed, rotation, steps)
             self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
         for _ in range(steps):
             self.elapsed += dt
