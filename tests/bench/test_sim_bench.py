@@ -26,6 +26,14 @@ def test_the_stack_and_its_physics_alone_are_timed_over_the_same_steps():
     assert 0 < result.ratio < 1.5
 
 
+def test_rounds_time_the_same_motion_again():
+    one = bench_sim(SCENE, seconds=0.05, particles=False)
+    three = bench_sim(SCENE, seconds=0.05, particles=False, rounds=3)
+    assert three.steps == one.steps == 25
+    with pytest.raises(RobotError, match="at least one round"):
+        bench_sim(SCENE, seconds=0.05, rounds=0)
+
+
 def test_a_replay_that_diverges_from_the_run_is_refused():
     world = build_world(SCENE, seed=0, particles=False)
     commands = np.zeros((20, world.model.nu))
@@ -40,11 +48,12 @@ def test_a_replay_that_diverges_from_the_run_is_refused():
 
 def test_kt_bench_sim_prints_both_cases_as_json():
     env = {**os.environ, "MUJOCO_GL": "egl"}
-    done = subprocess.run([sys.executable, "-m", "cli", "bench", "sim", "--seconds", "0.05", "--format", "json"],
+    done = subprocess.run([sys.executable, "-m", "cli", "bench", "sim", "--seconds", "0.05", "--rounds", "2",
+                           "--format", "json"],
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=300, check=False)
     assert done.returncode == 0, done.stderr
     report = json.loads(done.stdout)
-    assert report["kernels_load_cpu_s"] > 0
+    assert report["kernels_load_cpu_s"] > 0 and report["rounds"] == 2
     rows = report["cases"]
     assert [row["particles"] for row in rows] == [False, True]
     assert all(row["steps"] == 25 and row["ratio"] > 0 for row in rows)
