@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from ktdsl.robot.arms.lwr import LWR
+from ktdsl.robot.control import arm_servo
 from ktdsl.robot.control.arm_model import ArmModel
 from ktdsl.robot.control.arm_servo import MAX_EXTRAPOLATION, ArmServo
 from ktdsl.robot.control.cartesian_impedance import CartesianReference
@@ -21,6 +22,18 @@ def servo_on(arm: Arm) -> tuple[ArmModel, ArmServo]:
     mujoco.mj_kinematics(arm.model, arm.data)
     model = ArmModel.for_arm(arm)
     return model, ArmServo(arm.model, arm.data, arm, model.base_pose)
+
+
+def test_the_workspace_fields_follow_each_other_without_overlap():
+    offsets = [
+        arm_servo.BASE, arm_servo.POSE, arm_servo.JACOBIAN, arm_servo.DJ_DQ, arm_servo.NLE, arm_servo.MASS,
+        arm_servo.MASS_INV, arm_servo.INERTIA, arm_servo.DAMPING, arm_servo.PROJECTOR_T, arm_servo.POSTURE_DAMPING,
+        arm_servo.SQRT_K, arm_servo.STIFFNESS, arm_servo.TORQUE_LIMITS, arm_servo.TAU, arm_servo.SCALARS,
+        arm_servo.SCRATCH,
+    ]  # fmt: skip
+    # 4×4 base, 4×4 pose, 6×7 J, 6, 7, 7×7 M, 7×7 M⁻¹, 6×6 Λ, 6×6 D, 7×7 Nᵀ, 7 D₀, √K 6, K 6, limits 7, τ 7, 4 scalars.
+    assert np.diff(offsets).tolist() == [16, 16, 42, 6, 7, 49, 49, 36, 36, 49, 7, 6, 6, 7, 7, 4]
+    assert offsets[0] == 0
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
