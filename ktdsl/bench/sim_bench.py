@@ -99,13 +99,17 @@ def bench_sim(
     """
     if rounds < 1:
         raise RobotError(f"Expected at least one round, got {rounds}")
-    runs = [_run_stack(scene, seconds, particles, seed) for _ in range(rounds)]
-    commands, world = runs[0][3], runs[0][4]
-    if any(not np.array_equal(run[3], commands) for run in runs[1:]):
-        raise RobotError(f"{scene}: the rounds did not repeat the same motion; timings not comparable")
-    physics = min(_replay(scene, seed, particles, commands, world.data) for _ in range(rounds))
+    runs, physics = [], []
+    # Each round times the stack and then its replay, so a burst of a neighbour's load that lasts a few
+    # seconds falls on both halves of a round, not on all of one kind.
+    for _ in range(rounds):
+        runs.append(_run_stack(scene, seconds, particles, seed))
+        commands, world = runs[-1][3], runs[-1][4]
+        if not np.array_equal(commands, runs[0][3]):
+            raise RobotError(f"{scene}: the rounds did not repeat the same motion; timings not comparable")
+        physics.append(_replay(scene, seed, particles, commands, world.data))
     sim_seconds, wall, cpu = runs[0][0], min(run[1] for run in runs), min(run[2] for run in runs)
-    return SimBenchResult(particles, sim_seconds, len(commands), wall, cpu, physics)
+    return SimBenchResult(particles, sim_seconds, len(runs[0][3]), wall, cpu, min(physics))
 
 
 def _run_stack(

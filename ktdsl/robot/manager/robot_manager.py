@@ -23,7 +23,7 @@ from ktdsl.robot.control.cartesian_impedance import CartesianReference
 from ktdsl.robot.control.elbow_geometry import elbow_geometry
 from ktdsl.robot.control.mode_switch import ModeSwitch
 from ktdsl.robot.geometry.frames import reach_pose, yaw_of
-from ktdsl.robot.geometry.rotations import quat_to_matrix, se3_to_pose
+from ktdsl.robot.geometry.rotations import matrix_to_quat, quat_to_matrix
 from ktdsl.robot.judging.judges import KNOCKED_TILT
 from ktdsl.robot.learning.primitive_player import PrimitivePlayer, SetDownFn, frame_pose_source, motion_done
 from ktdsl.robot.learning.proximity import ProximitySpheres
@@ -266,7 +266,9 @@ class SimRobotManager:
 
     def tcp_pose(self) -> np.ndarray:
         """The TCP pose in the world, (7,) ``[x, y, z, qw, qx, qy, qz]``, from the joint sensors."""
-        return se3_to_pose(self.arm.tcp_pose())
+        # The site's own arrays, not a pin.SE3 made of them: the same quaternion, without the object.
+        site, data = self.arm.tcp_site_id, self.world.data
+        return np.concatenate([data.site_xpos[site], matrix_to_quat(data.site_xmat[site].reshape(3, 3))])
 
     def tcp_twist(self) -> np.ndarray:
         """The TCP twist in the world, (6,) linear then angular."""
