@@ -131,14 +131,18 @@ def _run_stack(
     steps = 0
     # Completion is checked at the supervisor's rate, as in a run, not every physics step.
     check_every = max(1, round(TICK / robot.dt))
-    while robot.now() - sim_start < seconds:
-        if steps == 0 or (steps % check_every == 0 and robot.segment_done(f"leg{leg}")):
+    # The bench's own bookkeeping is kept out of the way of what it times: the data's arrays are read
+    # through views made once.
+    data, name = world.data, "leg0"
+    applied = data.ctrl
+    while data.time - sim_start < seconds:
+        if steps == 0 or (steps % check_every == 0 and robot.segment_done(name)):
             leg += 1
-            goal = tuple(float(v) for v in ends[leg % 2])
-            robot.dispatch(f"leg{leg}", Primitive(head=Atom(name=f"leg{leg}"), motion="linear", goal=goal))
+            name, goal = f"leg{leg}", tuple(float(v) for v in ends[leg % 2])
+            robot.dispatch(name, Primitive(head=Atom(name=name), motion="linear", goal=goal))
         robot.step()
-        # mj_step leaves ctrl as the stack set it, so this is what the step applied.
-        commands[steps] = world.data.ctrl
+        # The physics step leaves ctrl as the stack set it, so this is what the step applied.
+        commands[steps] = applied
         steps += 1
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     return float(robot.now() - sim_start), wall, cpu, commands[:steps], world
