@@ -6,6 +6,7 @@ import math
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -99,23 +100,33 @@ def bench_sim(
     """
     if rounds < 1:
         raise RobotError(f"Expected at least one round, got {rounds}")
-    runs, physics = [], []
+    runs: list[_StackRun] = []
+    physics = []
     # Each round times the stack and then its replay, so a burst of a neighbour's load that lasts a few
     # seconds falls on both halves of a round, not on all of one kind.
     for _ in range(rounds):
-        runs.append(_run_stack(scene, seconds, particles, seed))
-        commands, world = runs[-1][3], runs[-1][4]
-        if not np.array_equal(commands, runs[0][3]):
+        run = _run_stack(scene, seconds, particles, seed)
+        if runs and not np.array_equal(run.commands, runs[0].commands):
             raise RobotError(f"{scene}: the rounds did not repeat the same motion; timings not comparable")
-        physics.append(_replay(scene, seed, particles, commands, world.data))
-    sim_seconds, wall, cpu = runs[0][0], min(run[1] for run in runs), min(run[2] for run in runs)
-    return SimBenchResult(particles, sim_seconds, len(runs[0][3]), wall, cpu, min(physics))
+        runs.append(run)
+        physics.append(_replay(scene, seed, particles, run.commands, run.world.data))
+    wall, cpu = min(run.wall_seconds for run in runs), min(run.cpu_seconds for run in runs)
+    return SimBenchResult(particles, runs[0].sim_seconds, len(runs[0].commands), wall, cpu, min(physics))
 
 
-def _run_stack(
-    scene: str | Path, seconds: float, particles: bool, seed: int
-) -> tuple[float, float, float, np.ndarray, World]:
-    """Sim s, wall s and CPU s of the stack's swing, the commands it applied (a row a step) and its world."""
+class _StackRun(NamedTuple):
+    """One timed swing of the stack."""
+
+    sim_seconds: float
+    wall_seconds: float
+    cpu_seconds: float
+    commands: np.ndarray
+    """The actuator commands it applied, a row a step."""
+    world: World
+
+
+def _run_stack(scene: str | Path, seconds: float, particles: bool, seed: int) -> _StackRun:
+    """The stack's swing of ``seconds`` sim s on a fresh world, timed."""
     world = build_world(scene, seed=seed, particles=particles)
     params = Params()
     robot = SimRobotManager(world, params)
@@ -145,7 +156,7 @@ def _run_stack(
         commands[steps] = applied
         steps += 1
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
-    return float(robot.now() - sim_start), wall, cpu, commands[:steps], world
+    return _StackRun(float(robot.now() - sim_start), wall, cpu, commands[:steps], world)
 
 
 def _replay(scene: str | Path, seed: int, particles: bool, commands: np.ndarray, reached: mujoco.MjData) -> float:

@@ -203,7 +203,7 @@ class CartesianImpedance:
         if servo is None:
             raise RobotError("CartesianImpedance.step needs the simulated arm's servo as its dynamics")
         # A design the general path made (during a blend) is not in the servo's workspace: make it there.
-        fresh = not self._designed_at <= t < self._design_expires or self.design is not self._servo_design
+        fresh = self._design_due(t) or self.design is not self._servo_design
         try:
             impedance_step(
                 servo.integers, servo.work, held, self.posture, age, fresh, alpha, before_kind, before_held,

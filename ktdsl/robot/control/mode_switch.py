@@ -59,6 +59,8 @@ class ModeSwitch:
         """The set-point as the servo reads it (:meth:`CartesianReference.packed`)."""
         self._reference_time: float | None = None
         """When the set-point is exactly the reference (None: always, it is not carried on)."""
+        self._previous_packed: np.ndarray | None = None
+        """The faded-out law's set-point, packed, for the servo's blend."""
 
     @property
     def mode(self) -> ControlMode:
@@ -73,12 +75,10 @@ class ModeSwitch:
         """Change to ``mode`` at time ``t`` (s) with the arm at ``q``, ``dq`` (shape (7,)); no-op if unchanged."""
         if mode is self._mode:
             return
-        self._previous, self._previous_reference = self._mode, self.reference
+        # The law being faded out tracks its set-point where it was at the switch.
+        self._previous, self._previous_reference = self._mode, self._reference_at(t)
         self._switch_time = t
         self._mode = mode
-        if self._previous is not ControlMode.TEACH:
-            # The law being faded out tracks its set-point where it was at the switch.
-            self._previous_reference = self._reference_at(t)
         if mode is not ControlMode.TEACH:
             self._set_reference(CartesianReference.hold(self.model.fk(q)), None)
             self.impedance.posture = np.array(q, dtype=float)
@@ -86,6 +86,7 @@ class ModeSwitch:
             # Holding after executing is a stop: the law being faded out must brake towards the hold
             # set-point too, not keep tracking the abandoned motion for the whole blend.
             self._previous_reference = self.reference
+        self._previous_packed = None if self._previous_reference is None else self._previous_reference.packed()
 
     def track(self, reference: CartesianReference, at: float | None = None) -> None:
         """Set the impedance set-point for ``EXECUTE`` (the next primitive sample, base frame).
@@ -133,12 +134,11 @@ class ModeSwitch:
         s = self._blend_progress(t)
         if not self._blending:
             self.impedance.step(held, age, t)
-        elif self._previous is ControlMode.TEACH or self._previous_reference is None:
+        elif self._previous is ControlMode.TEACH or self._previous_packed is None:
             gravity = self.gravity.torque(arm.q, arm.dq)
             self.impedance.step(held, age, t, _smoothstep(s), BLEND_TORQUE, before_torque=gravity)
         else:
-            before = self._previous_reference.packed()
-            self.impedance.step(held, age, t, _smoothstep(s), BLEND_IMPEDANCE, before_held=before)
+            self.impedance.step(held, age, t, _smoothstep(s), BLEND_IMPEDANCE, before_held=self._previous_packed)
 
     def torque(self, t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Joint torques, N·m, shape (7,), at time ``t`` for joint state ``q``, ``dq`` (shape (7,))."""

@@ -261,6 +261,7 @@ class PrimitivePlayer:
             state = self._pose_state = self._dmp.step(self._pose_state, dt, target, self.speed, rotation, steps)
             self._reference = Reference(np.concatenate([state.p, state.q]), state.twist, state.accel)
         for _ in range(steps):
+            # Summed step by step, as the physics clock is, so `elapsed` meets the motion's duration on the same step.
             self.elapsed += dt
         return self._reference
 
