@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.arms.franka_hand import GENERATOR, finish_franka, franka_profile, write_compiled_inertias
+from ktdsl.robot.arms.franka_hand import GENERATOR, finish_franka, franka_hand, franka_profile, write_compiled_inertias
 from ktdsl.robot.arms.model_cache import cached_model, source_hash
 
 PACKAGE = "franky-sim"
@@ -58,7 +58,7 @@ FR3 = franka_profile(
     make_mjcf=fr3_mjcf,
     joints=tuple(f"fr3_joint{i}" for i in range(1, 8)),
     velocity_limits=np.array([2.62, 2.62, 2.62, 2.62, 5.26, 4.18, 5.26]),
-    fingers=("finger_joint1", "finger_joint2"),
+    gripper=franka_hand(("finger_joint1", "finger_joint2")),
     base_body="base",
     source="franky-sim 1.0.4 (Apache-2.0): MuJoCo Menagerie's fr3.xml (Apache-2.0, Google DeepMind), "
     "meshes from franka_description (Apache-2.0, Franka Robotics)",

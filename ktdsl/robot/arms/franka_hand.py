@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import mujoco
@@ -120,33 +120,20 @@ def write_compiled_inertias(spec: mujoco.MjSpec) -> None:
         body.inertia = model.body_inertia[index]
 
 
-def franka_profile(
-    *,
-    name: str,
-    title: str,
-    make_mjcf: Callable[[], Path],
-    joints: tuple[str, ...],
-    velocity_limits: np.ndarray,
-    fingers: tuple[str, str],
-    base_body: str,
-    source: str,
-) -> RobotProfile:
-    """A Franka arm's profile: what the Panda and the FR3 share (Franka's datasheets) filled in."""
-    return RobotProfile(
-        name=name,
-        title=title,
-        make_mjcf=make_mjcf,
-        joints=joints,
-        home_q=READY_Q,
-        torque_limits=FRANKA_TORQUE_LIMITS,
-        velocity_limits=velocity_limits,
-        gripper=GripperSpec(fingers, "gripper", FRANKA_HAND_STROKE, FRANKA_HAND_FORCE),
-        tcp_site="tcp",
-        base_body=base_body,
-        translational_stiffness=2000.0,
-        rotational_stiffness=200.0,
-        reach=0.855,
-        payload=3.0,
-        source=source,
-        demo_family="franka",
-    )
+def franka_hand(fingers: tuple[str, str]) -> GripperSpec:
+    """The Franka Hand on an arm's two finger joints."""
+    return GripperSpec(fingers, "gripper", FRANKA_HAND_STROKE, FRANKA_HAND_FORCE)
+
+
+franka_profile = partial(
+    RobotProfile,
+    home_q=READY_Q,
+    torque_limits=FRANKA_TORQUE_LIMITS,
+    tcp_site="tcp",
+    translational_stiffness=2000.0,
+    rotational_stiffness=200.0,
+    reach=0.855,
+    payload=3.0,
+    demo_family="franka",
+)
+"""A Franka arm's :class:`RobotProfile` with what the Panda and the FR3 share (Franka's datasheets) filled in."""

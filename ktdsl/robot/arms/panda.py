@@ -10,7 +10,7 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.arms.franka_hand import GENERATOR, finish_franka, franka_profile, write_compiled_inertias
+from ktdsl.robot.arms.franka_hand import GENERATOR, finish_franka, franka_hand, franka_profile, write_compiled_inertias
 from ktdsl.robot.arms.model_cache import cached_model, source_hash
 
 PACKAGE = "example-robot-data"
@@ -69,7 +69,7 @@ PANDA = franka_profile(
     make_mjcf=panda_mjcf,
     joints=tuple(f"panda_joint{i}" for i in range(1, 8)),
     velocity_limits=np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]),
-    fingers=("panda_finger_joint1", "panda_finger_joint2"),
+    gripper=franka_hand(("panda_finger_joint1", "panda_finger_joint2")),
     base_body="panda_link0",
     source="example-robot-data 6.0.0 (BSD-3-Clause; the Panda description inside it is Apache-2.0, Franka Emika)",
 )

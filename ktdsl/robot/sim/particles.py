@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.sim.scene import PARTICLE_SEPARATOR, prefixed_numerics
+from ktdsl.robot.sim.scene import PARTICLE_SEPARATOR, body_numerics
 
 PARTICLES_PREFIX = "particles:"
 PARTICLE_CONTYPE = 4
@@ -27,11 +27,11 @@ class ParticleSpec:
 def particle_specs(spec: mujoco.MjSpec) -> dict[str, ParticleSpec]:
     """The ``particles:NAME`` fillings of a scene, checked against its bodies and ``NAME_fill`` sites."""
     fills: dict[str, ParticleSpec] = {}
-    for numeric_name, name, data in prefixed_numerics(spec, PARTICLES_PREFIX):
-        if len(data) != 3 or data[0] < 0 or data[1] <= 0 or data[2] <= 0:
-            raise RobotError(f"numeric {numeric_name!r} needs 'count radius mass' with count >= 0, radius and mass > 0")
-        if spec.body(name) is None or spec.site(f"{name}_fill") is None:
-            raise RobotError(f"numeric {numeric_name!r} needs a body {name!r} with a cylinder site '{name}_fill'")
+    for numeric_name, name, data in body_numerics(spec, PARTICLES_PREFIX, "count radius mass"):
+        if data[0] < 0 or data[1] <= 0 or data[2] <= 0:
+            raise RobotError(f"numeric {numeric_name!r} needs count >= 0, radius and mass > 0")
+        if spec.site(f"{name}_fill") is None:
+            raise RobotError(f"numeric {numeric_name!r} needs a cylinder site '{name}_fill' in body {name!r}")
         fills[name] = ParticleSpec(int(data[0]), float(data[1]), float(data[2]))
     return fills
 

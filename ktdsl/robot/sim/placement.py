@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 
 from ktdsl.errors import RobotError
-from ktdsl.robot.sim.scene import prefixed_numerics
+from ktdsl.robot.sim.scene import body_numerics
 
 PLACE_PREFIX = "place:"
 MIN_GAP = 0.03
@@ -42,11 +42,7 @@ class Pose2D(NamedTuple):
 def read_ranges(spec: mujoco.MjSpec) -> dict[str, PlacementRange]:
     """The ``place:NAME`` ranges of a scene spec, checked against its bodies."""
     ranges: dict[str, PlacementRange] = {}
-    for numeric_name, name, data in prefixed_numerics(spec, PLACE_PREFIX):
-        if len(data) != 6:
-            raise RobotError(f"numeric {numeric_name!r} needs 6 numbers: xmin xmax ymin ymax yawmin yawmax")
-        if spec.body(name) is None:
-            raise RobotError(f"numeric {numeric_name!r} places an unknown body {name!r}")
+    for numeric_name, name, data in body_numerics(spec, PLACE_PREFIX, "xmin xmax ymin ymax yawmin yawmax"):
         xmin, xmax, ymin, ymax, yawmin, yawmax = data
         if xmin > xmax or ymin > ymax or yawmin > yawmax:
             raise RobotError(f"numeric {numeric_name!r} has a minimum above its maximum")

@@ -85,8 +85,17 @@ def weld_riders(spec: mujoco.MjSpec, placed: tuple[str, ...]) -> dict[str, str]:
     return riders
 
 
-def prefixed_numerics(spec: mujoco.MjSpec, prefix: str) -> Iterator[tuple[str, str, list[float]]]:
-    """Each ``<numeric name="PREFIXNAME" data="...">`` of the scene: its full name, NAME and its numbers."""
+def body_numerics(spec: mujoco.MjSpec, prefix: str, fields: str) -> Iterator[tuple[str, str, list[float]]]:
+    """Each ``<numeric name="PREFIXNAME" data="FIELDS">`` of the scene: its full name, NAME and its numbers.
+
+    Checked for what every such numeric needs: one number per word of ``fields``, and a body NAME.
+    """
     for numeric in spec.numerics:
-        if numeric.name.startswith(prefix):
-            yield numeric.name, numeric.name[len(prefix) :], list(numeric.data)
+        if not numeric.name.startswith(prefix):
+            continue
+        name, data = numeric.name[len(prefix) :], list(numeric.data)
+        if len(data) != len(fields.split()):
+            raise RobotError(f"numeric {numeric.name!r} needs {len(fields.split())} numbers: {fields}")
+        if spec.body(name) is None:
+            raise RobotError(f"numeric {numeric.name!r} names an unknown body {name!r}")
+        yield numeric.name, name, data

@@ -125,6 +125,11 @@ def test_unknown_names_list_the_valid_ones(world):
         ('name="robot_mount"', 'name="elsewhere"', "robot_mount"),
         ('"place:cup" data="0.58 0.70', '"place:cup" data="0.70 0.58', "minimum above its maximum"),
         ('"place:cup"', '"place:kettle"', "unknown body 'kettle'"),
+        ('data="0.58 0.70 -0.10 0.10 0 360"', 'data="0.58 0.70 -0.10 0.10"', "needs 6 numbers: xmin xmax"),
+        ('data="20 0.005 0.003"', 'data="20 0.005"', "needs 3 numbers: count radius mass"),
+        ('data="20 0.005 0.003"', 'data="20 -0.005 0.003"', "needs count >= 0, radius and mass > 0"),
+        ('"particles:water"', '"particles:juice"', "unknown body 'juice'"),
+        ('site name="water_fill"', 'site name="water_top"', "needs a cylinder site 'water_fill'"),
     ],
 )
 def test_bad_scene_numerics_and_sites(tmp_path, authored, edited, message):
