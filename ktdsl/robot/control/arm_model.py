@@ -97,10 +97,6 @@ class ArmModel:
         """A world pose in the base frame."""
         return self.base_pose.actInv(pose_world)
 
-    def to_world(self, pose_base: pin.SE3) -> pin.SE3:
-        """A base-frame pose in the world."""
-        return self.base_pose.act(pose_base)
-
     def fk(self, q: np.ndarray) -> pin.SE3:
         """TCP pose in the base frame at joint angles ``q``, shape (7,)."""
         pin.framesForwardKinematics(self.model, self.data, q)

@@ -204,9 +204,3 @@ class FrankaArm:
         return GripperResult(self._gripper_command, width, succeeded and not (
             self._gripper_command == "close" and width < EMPTY_WIDTH))
 
-    def gripper_width(self) -> float:
-        try:
-            return float(self.gripper.width)
-        except (RuntimeError, franky.Exception) as error:
-            raise self._lose(f"the gripper: {error}") from None
-
