@@ -94,17 +94,25 @@ def _load_npz(path: Path) -> Recording:
             missing = sorted({"t", "tcp", "objects", "object_poses", "say_t", "say"} - set(data.files))
             if missing:
                 raise RobotError(f"{path}: missing arrays {', '.join(missing)}; it has {', '.join(data.files)}")
-            speech = tuple((float(t), str(s)) for t, s in zip(data["say_t"], data["say"], strict=True))
+            speech = tuple((float(t), str(s)) for t, s in zip(_real(data, "say_t", path), data["say"], strict=True))
             return Recording(
-                t=np.asarray(data["t"], float),
-                tcp=np.asarray(data["tcp"], float),
+                t=_real(data, "t", path),
+                tcp=_real(data, "tcp", path),
                 objects=tuple(str(name) for name in data["objects"]),
-                object_poses=np.asarray(data["object_poses"], float),
+                object_poses=_real(data, "object_poses", path),
                 speech=speech,
             )
     except (ValueError, OSError, EOFError, TypeError, zipfile.BadZipFile) as exc:
         # numpy raises these for a truncated or foreign file, and TypeError for 0-d arrays where rows belong.
         raise RobotError(f"{path}: not a readable NPZ recording ({type(exc).__name__}: {exc})") from None
+
+
+def _real(data: np.lib.npyio.NpzFile, name: str, path: Path) -> np.ndarray:
+    """Array ``name`` as floats; one of another kind (complex, text, objects) is refused, not cast."""
+    array = data[name]
+    if array.dtype.kind not in "biuf":
+        raise RobotError(f"{path}: array {name!r} holds {array.dtype}, not real numbers")
+    return np.asarray(array, float)
 
 
 def _load_csv(path: Path) -> Recording:

@@ -7,10 +7,12 @@ import io
 import zipfile
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from ktdsl.errors import RobotError
 from ktdsl.robot.learning.recording import Recording, load_recording, save_recording
 from tests.fuzzing import FUZZ, assert_clean, mutants
 
@@ -83,3 +85,15 @@ def test_npz_recordings_that_are_not_zip_files_fail_cleanly(tmp_path_factory, ju
         load_recording(path)
     except Exception as error:  # noqa: BLE001 - the point is to see any kind
         assert_clean(error)
+
+
+def test_npz_arrays_of_complex_numbers_are_refused_not_cast(tmp_path):
+    recording = sample_recording()
+    path = tmp_path / "demo.npz"
+    save_recording(path, recording)
+    with np.load(path) as original:
+        arrays = {name: original[name] for name in original.files}
+    arrays["tcp"] = arrays["tcp"] + 1j
+    np.savez(path, **arrays)
+    with pytest.raises(RobotError, match=r"demo.npz: array 'tcp' holds complex128, not real numbers"):
+        load_recording(path)
