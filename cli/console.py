@@ -7,9 +7,10 @@ from rich.console import Console
 
 from ktdsl.errors import KtError, LocatedError
 
-# Diagnostics contain brackets ("[x, y, z]"), so no markup; no wrapping, so carets stay under columns.
-stderr = Console(stderr=True, markup=False, highlight=False, soft_wrap=True)
-stdout = Console(markup=False, highlight=False, soft_wrap=True)
+# Diagnostics quote the user's own text: brackets ("[x, y, z]") must not read as markup, nor ":x:" (in
+# "root:x:0:0") as an emoji code. No wrapping, so carets stay under columns.
+stderr = Console(stderr=True, markup=False, emoji=False, highlight=False, soft_wrap=True)
+stdout = Console(markup=False, emoji=False, highlight=False, soft_wrap=True)
 
 
 def fail(error: KtError) -> typer.Exit:

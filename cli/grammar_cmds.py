@@ -8,18 +8,14 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
+from cli.console import stderr, stdout
 from ktdsl.errors import KtError, LocatedError
 from ktdsl.grammar.checker import Severity, check_file
 from ktdsl.grammar.formatter import format_file, format_statement
 from ktdsl.grammar.parser import parse_file
 from ktdsl.grammar.program import load_program
 from ktdsl.grammar.writeback import atomic_write
-
-# Diagnostics contain brackets ("[x, y, z]"), so no markup; no wrapping, so carets stay under columns.
-stderr = Console(stderr=True, markup=False, highlight=False, soft_wrap=True)
-stdout = Console(markup=False, highlight=False, soft_wrap=True)
 
 Files = Annotated[list[Path], typer.Argument(help="Task files (.kt).", show_default=False)]
 

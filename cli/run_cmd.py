@@ -48,8 +48,10 @@ def run(
     file: Annotated[Path, typer.Argument(help="The task file (.kt) to run.")],
     seed: Annotated[int, typer.Option(min=0, help="Fixes object placement and the run.")] = 0,
     output: Annotated[RunFormat, typer.Option("--format", help="text, or one JSON object.")] = RunFormat.text,
-    speed: Annotated[float, typer.Option(help="Speed-up of near-object motions over the demonstration.")] = 1.5,
-    max_time: Annotated[float, typer.Option(help="Sim s after which the run is stopped and judged.")] = 600.0,
+    speed: Annotated[
+        float, typer.Option(min=0.1, max=10.0, help="Speed-up of near-object motions over the demonstration.")
+    ] = 1.5,
+    max_time: Annotated[float, typer.Option(min=0.01, help="Sim s after which the run is stopped and judged.")] = 600.0,
     scenario: Annotated[
         Path | None, typer.Option(help="What the person does and says meanwhile (scenarios/*.scn).")
     ] = None,
@@ -89,8 +91,6 @@ def run(
     from ktdsl.robot.people.fault_script import load_faults
     from ktdsl.robot.people.speech_input import SpeechSchedule, parse_lines
 
-    if speed <= 0:
-        raise typer.BadParameter("--speed must be positive")
     try:
         injected = load_faults(faults) if faults is not None else ()
     except KtError as error:

@@ -8,12 +8,10 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
+from cli.console import stderr
 from cli.robots.option import RobotOption
 from ktdsl.errors import KtError, LocatedError
-
-stderr = Console(stderr=True, markup=False, highlight=False, soft_wrap=True)
 
 
 class OutputFormat(StrEnum):

@@ -70,7 +70,8 @@ def teach(
     ] = None,
     poses: PosesOption = None,
     duration: Annotated[
-        float | None, typer.Option(help="With --connect: stop recording after this many s (else `stop` or Ctrl-C).")
+        float | None,
+        typer.Option(min=0.01, help="With --connect: stop recording after this many s (else `stop` or Ctrl-C)."),
     ] = None,
     robot: RobotOption = None,
 ) -> None:
@@ -92,8 +93,6 @@ def teach(
         if given:
             raise typer.BadParameter(f"{', '.join(given)} cannot be combined with --connect: the demonstration is "
                                      "the guided arm's")
-        if duration is not None and duration <= 0:
-            raise typer.BadParameter("--duration must be positive")
         teach_on_arm(file, connect, poses, seed, duration, record, out, library, fresh, force, quiet)
         return
     if poses is not None or duration is not None:

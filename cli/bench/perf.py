@@ -26,7 +26,7 @@ def _best(fn, repeats: int) -> tuple[float, object]:
 
 
 def bench_perf(
-    seconds: Annotated[float, typer.Option(help="Sim s timed for each simulation case.")] = 3.0,
+    seconds: Annotated[float, typer.Option(min=0.01, max=3600.0, help="Sim s timed for each simulation case.")] = 3.0,
     behaviours: Annotated[int, typer.Option(min=1, help="Concrete behaviours in the supervisor bench.")] = 1000,
     schemas: Annotated[int, typer.Option(min=1, help="Schemas in the parse/format bench.")] = 10_000,
     seed: Annotated[int, typer.Option(help="Seed of the supervisor's distances and the DMP segment.")] = 0,

@@ -22,7 +22,7 @@ class SimFormat(StrEnum):
 
 def bench_sim(
     scene: Annotated[Path, typer.Option(help="The MJCF scene.")] = DEFAULT_SCENE,
-    seconds: Annotated[float, typer.Option(min=0.01, help="Sim s to time for each case.")] = 5.0,
+    seconds: Annotated[float, typer.Option(min=0.01, max=3600.0, help="Sim s to time for each case.")] = 5.0,
     rounds: Annotated[
         int, typer.Option(min=1, max=20, help="Times each case and its replay run; the least CPU time counts.")
     ] = 5,

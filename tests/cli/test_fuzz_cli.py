@@ -87,3 +87,18 @@ def test_random_flag_values_end_with_a_message_and_an_exit_code(project, data):
     assert "Traceback" not in result.stdout + result.stderr
     if result.exit_code in (1, 2):
         assert result.stderr.strip(), f"kt {' '.join(args)} failed without a message"
+
+
+@pytest.mark.parametrize(("args", "flag"), [
+    (["run", "tasks/pour.kt", "--max-time", "-3"], "--max-time"),
+    (["run", "tasks/pour.kt", "--speed", "nan"], "--speed"),
+    (["run", "tasks/pour.kt", "--speed", "0"], "--speed"),
+    (["teach", "tasks/pour.kt", "--connect", "franka://192.0.2.1", "--duration", "-1"], "--duration"),
+    (["bench", "sim", "--seconds", "inf"], "--seconds"),
+    (["bench", "perf", "--seconds", "-1"], "--seconds"),
+])
+def test_numbers_out_of_range_are_usage_errors_before_anything_runs(project, monkeypatch, args, flag):
+    monkeypatch.chdir(project)
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert f"Invalid value for '{flag}'" in result.output

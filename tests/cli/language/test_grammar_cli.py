@@ -52,6 +52,15 @@ def test_check_missing_file_is_an_error_not_a_traceback(tmp_path):
     assert "no such task file" in result.stderr and "Traceback" not in result.stderr
 
 
+def test_a_quoted_source_line_is_printed_as_written(tmp_path):
+    # ":x:" is an emoji code and "[red]" markup to rich; a diagnostic must show the user's text unchanged.
+    bad = tmp_path / "bad.kt"
+    bad.write_text("root:x:0 [red]hi\n")
+    result = runner.invoke(app, ["check", str(bad)])
+    assert result.exit_code == 1
+    assert "    root:x:0 [red]hi\n    ^\n" in result.stderr
+
+
 def test_fmt_prints_check_lists_write_rewrites(tmp_path):
     path = tmp_path / "t.kt"
     path.write_text("task   a .   % root\nopen a->x.y.\n")
