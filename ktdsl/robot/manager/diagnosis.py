@@ -257,9 +257,13 @@ class RunRecorder:
 
     # The end --------------------------------------------------------------------------------------
 
-    def finish(self, session: Session) -> None:
-        """Close the running segment and add the subtasks that never became enabled (call once, at the end)."""
-        now = session.now
+    def finish(self, session: Session, ended_at: float) -> None:
+        """Close the running segment and add the subtasks that never became enabled (call once, at the end).
+
+        ended_at : when the run stopped, sim s. The world settles after it, but what is recorded here is
+            how the run stood when it stopped, so it carries that time (the one the report gives).
+        """
+        now = ended_at
         self._end_arm_segment(now, session)
         self._arm = None
         wm, state = session.supervisor.wm, session.supervisor.state

@@ -317,7 +317,7 @@ def run_task(
             on_step(s)
 
     session.run(until=lambda s: False, max_time=SETTLE_AFTER, on_step=settling, faults=injector)
-    recorder.finish(session)
+    recorder.finish(session, ended_at=finished)
     verdicts = judge.verdicts(held=session.robot.held)
     supervised = [Cause(d.time, "supervisor", None, None, d.message) for d in session.supervisor.diagnostics]
     failed_subjects = {v.subject for v in verdicts if not v.passed and v.subject is not None}

@@ -49,9 +49,12 @@ def test_a_subtask_that_never_became_enabled_names_the_releaser_that_stayed_fals
     # Untaught, the robot asks for help at take(water) and waits: pour(water) waits for water.taken.
     session.run(until=lambda s: False, max_time=1.0, on_step=recorder)
     assert session.supervisor.mode is Mode.WAITING_FOR_TEACHING
-    recorder.finish(session)
+    stopped = session.now
+    session.run(until=lambda s: False, max_time=0.2, on_step=recorder)  # the world settles, as after a run
+    recorder.finish(session, ended_at=stopped)
     never = [c for c in recorder.causes if c.kind == "never_enabled"]
     assert [c.object for c in never] == ["water"]
+    assert never[0].time == stopped
     assert never[0].message == "pour(water) never became enabled: its releaser water.taken (water.taken stayed false)"
 
 
