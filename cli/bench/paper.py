@@ -24,7 +24,9 @@ class PaperFormat(StrEnum):
 
 def bench_paper(
     trials: Annotated[int, typer.Option(min=1, help="Trials per experiment.")] = 10,
-    seed: Annotated[int, typer.Option(help="Trial i executes at seed S+i (placement) and is taught at S+i+1000.")] = 0,
+    seed: Annotated[
+        int, typer.Option(min=0, help="Trial i executes at seed S+i (placement) and is taught at S+i+1000.")
+    ] = 0,
     jobs: JobsOption = 1,
     output: Annotated[PaperFormat, typer.Option("--format", help="md tables, or one JSON object.")] = PaperFormat.md,
     out: Annotated[Path | None, typer.Option(help="Also write each table here as NAME.md and NAME.json.")] = None,

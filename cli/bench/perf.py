@@ -29,7 +29,7 @@ def bench_perf(
     seconds: Annotated[float, typer.Option(min=0.01, max=3600.0, help="Sim s timed for each simulation case.")] = 3.0,
     behaviours: Annotated[int, typer.Option(min=1, help="Concrete behaviours in the supervisor bench.")] = 1000,
     schemas: Annotated[int, typer.Option(min=1, help="Schemas in the parse/format bench.")] = 10_000,
-    seed: Annotated[int, typer.Option(help="Seed of the supervisor's distances and the DMP segment.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Seed of the supervisor's distances and the DMP segment.")] = 0,
     output: Annotated[str, typer.Option("--format", help="md or json")] = "md",
     out: Annotated[Path | None, typer.Option(help="Also write the table here as perf.md and perf.json.")] = None,
 ) -> None:

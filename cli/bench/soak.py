@@ -20,7 +20,7 @@ class SoakFormat(StrEnum):
 def bench_soak(
     runs: Annotated[int, typer.Option(min=2, help="Consecutive runs after the one teaching.")] = 200,
     task: Annotated[str, typer.Option(help="A bundled task with a demonstration (tasks/<task>.kt).")] = "pour",
-    seed: Annotated[int, typer.Option(help="Teaching seed and the first run's seed (run i uses seed + i).")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Teaching seed and the first run's seed (run i uses seed + i).")] = 0,
     max_time: Annotated[
         float, typer.Option(min=0.5, help="Sim s after which each run is cut and judged as it stands.")
     ] = 600.0,

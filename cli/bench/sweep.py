@@ -31,7 +31,7 @@ def bench_sweep(
         typer.Option(help="Comma-separated experiments: pouring, coffee, cooperative, closed_bottle, tea."),
     ] = None,
     trials: Annotated[int, typer.Option(min=1, help="Trials per combination (the same seeds at every one).")] = 5,
-    seed: Annotated[int, typer.Option(help="Trial i executes at seed S+i and is taught at S+i+1000.")] = 0,
+    seed: Annotated[int, typer.Option(min=0, help="Trial i executes at seed S+i and is taught at S+i+1000.")] = 0,
     jobs: JobsOption = 1,
     backend: BackendOption = Backend.local,
     address: AddressOption = None,

@@ -7,6 +7,7 @@ Every widget callback only queues speech or a job: the simulation thread
 
 from __future__ import annotations
 
+import socket
 import threading
 import time
 from html import escape
@@ -40,12 +41,24 @@ handle stay left of the control panel, which covers the right of the page."""
 MESSAGES_KEPT = 8
 
 
+def check_address(host: str) -> None:
+    """Raise OSError unless ``host`` names an address of this machine that a server can bind.
+
+    viser meets any bind error by trying the next of 1000 ports, and its constructor waits for a server
+    that never starts when the address itself is wrong (no such name, another machine's address).
+    """
+    family, kind, _, _, address = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)[0]
+    with socket.socket(family, kind) as probe:
+        probe.bind(address)
+
+
 class StudioPage:
     """The page served on ``host:port``; :meth:`serve` runs until interrupted."""
 
     def __init__(self, path: Path, *, seed: int = 0, host: str = "127.0.0.1", port: int = 8080,
                  scenario: Path | None = None, job: Job = Job.TEACH, robot: str | None = None):
         self.path = path
+        check_address(host)
         self.server = viser.ViserServer(host=host, port=port, label=f"kt studio · {path.name}", verbose=False)
         scene = self.server.scene
         scene.set_up_direction("+z")

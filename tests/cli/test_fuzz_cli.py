@@ -96,6 +96,8 @@ def test_random_flag_values_end_with_a_message_and_an_exit_code(project, data):
     (["teach", "tasks/pour.kt", "--connect", "franka://192.0.2.1", "--duration", "-1"], "--duration"),
     (["bench", "sim", "--seconds", "inf"], "--seconds"),
     (["bench", "perf", "--seconds", "-1"], "--seconds"),
+    (["bench", "soak", "--seed", "-1"], "--seed"),
+    (["bench", "runtime", "--size", "100", "--size", "0"], "--size"),
 ])
 def test_numbers_out_of_range_are_usage_errors_before_anything_runs(project, monkeypatch, args, flag):
     monkeypatch.chdir(project)

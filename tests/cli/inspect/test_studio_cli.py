@@ -28,3 +28,12 @@ def test_a_bad_port_is_a_usage_error():
     result = runner.invoke(app, ["studio", str(ROOT / "tasks" / "tea.kt"), "--port", "70000"])
     assert result.exit_code == 2
     assert "not a TCP port" in result.output
+
+
+
+def test_an_address_that_is_not_this_machines_fails_at_once_with_the_reason():
+    # viser alone would wait for ever: it retries the next port on any bind error. (192.0.2.1 is TEST-NET-1:
+    # a literal address, so no name lookup, and never one of this machine's.)
+    result = runner.invoke(app, ["studio", str(ROOT / "tasks" / "tea.kt"), "--host", "192.0.2.1", "--port", "8123"])
+    assert result.exit_code == 1, result.output
+    assert "cannot serve on 192.0.2.1:8123: Cannot assign requested address" in result.output
