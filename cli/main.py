@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import typer
 
 from cli import bench, grammar_cmds, scene_cmd, seed_cmd
@@ -32,9 +34,17 @@ app.command()(diff)
 app.command()(studio)
 
 
+MUJOCO_GL_VALUES = ("", "egl", "osmesa", "glfw", "glx", "disable", "disabled", "off", "false", "0",
+                    "enable", "enabled", "on", "true", "1")
+"""What mujoco accepts in MUJOCO_GL on Linux; anything else makes ``import mujoco`` raise."""
+
+
 @app.callback()
 def main() -> None:
     """Teach a robot structured tasks by one kinesthetic demonstration, then run them."""
+    backend = os.environ.get("MUJOCO_GL", "")
+    if backend.lower().strip() not in MUJOCO_GL_VALUES:
+        raise typer.BadParameter(f"MUJOCO_GL={backend!r} is not a GL backend mujoco knows: egl, osmesa, glfw or glx")
     use_one_blas_thread()
 
 

@@ -5,14 +5,12 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-os.environ.setdefault("MUJOCO_GL", "egl")
+import mujoco
+import numpy as np
 
-import mujoco  # noqa: E402  (MUJOCO_GL must be set before mujoco picks a GL backend)
-import numpy as np  # noqa: E402
-
-from ktdsl.errors import RobotError  # noqa: E402
-from ktdsl.robot.media.files import write_png  # noqa: E402
-from ktdsl.robot.sim.world import World  # noqa: E402
+from ktdsl.errors import RobotError
+from ktdsl.robot.media.files import write_png
+from ktdsl.robot.sim.world import World
 
 DEFAULT_CAMERA = "overview"
 
@@ -47,6 +45,12 @@ class OffscreenCamera:
             model.vis.quality.offsamples = 0
         try:
             self._renderer = mujoco.Renderer(model, height=height, width=width)
+        except Exception as error:  # noqa: BLE001 - each GL backend fails in its own way (FatalError, GLFW, ctypes)
+            backend = os.environ.get("MUJOCO_GL", "")
+            raise RobotError(
+                f"cannot render offscreen with MUJOCO_GL={backend!r} ({type(error).__name__}: {error}); without a "
+                "display, use MUJOCO_GL=egl (libegl1) or MUJOCO_GL=osmesa (libosmesa6)"
+            ) from None
         finally:
             model.vis.quality.offsamples = samples
 

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 from typer.testing import CliRunner
@@ -54,3 +57,24 @@ def test_scene_errors_exit_1_without_traceback(tmp_path, monkeypatch):
 
 def test_scene_bad_usage_exits_2():
     assert runner.invoke(app, ["scene", "scenes/kitchen.xml", "--width", "0"]).exit_code == 2
+
+
+def test_a_gl_backend_that_cannot_render_here_is_an_error_with_the_way_out(tmp_path):
+    # GLFW needs a display; mujoco picks the backend at import, hence a process of its own.
+    environment = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    environment["MUJOCO_GL"] = "glfw"
+    result = subprocess.run(
+        [sys.executable, "-m", "cli", "scene", "tasks/pour.kt", "--png", str(tmp_path / "x.png")],
+        cwd=ROOT, env=environment, capture_output=True, text=True, timeout=120,
+    )
+    assert result.returncode == 1, result.stderr
+    assert "cannot render offscreen with MUJOCO_GL='glfw'" in result.stderr and "MUJOCO_GL=egl" in result.stderr
+    assert "Traceback" not in result.stderr
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_an_unknown_gl_backend_is_a_usage_error(monkeypatch):
+    monkeypatch.setenv("MUJOCO_GL", "bogus")
+    result = runner.invoke(app, ["scene", str(ROOT / "tasks" / "pour.kt")])
+    assert result.exit_code == 2
+    assert "MUJOCO_GL='bogus' is not a GL backend" in result.output
