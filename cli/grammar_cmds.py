@@ -64,8 +64,9 @@ def fmt(
     unformatted: list[Path] = []
     for path in files:
         try:
-            text = path.read_text(encoding="utf-8")
+            # Parsed first: the parser reports a file that is not UTF-8 with its place.
             formatted = format_file(parse_file(path))
+            text = path.read_text(encoding="utf-8")
         except KtError as error:
             raise _fail(error) from None
         except OSError as error:

@@ -37,8 +37,10 @@ def _timed(parse: Callable[[str], object], text: str) -> tuple[float, float, obj
 
 
 def bench_parse(
-    schemas: Annotated[int, typer.Option("--schemas", min=1, help="Number of schemas to generate.")] = 10_000,
-    repeat: Annotated[int, typer.Option("--repeat", min=1, help="Timed parses of each parser.")] = 5,
+    schemas: Annotated[
+        int, typer.Option("--schemas", min=1, max=1_000_000, help="Number of schemas to generate.")
+    ] = 10_000,
+    repeat: Annotated[int, typer.Option("--repeat", min=1, max=100, help="Timed parses of each parser.")] = 5,
     output: Annotated[str, typer.Option("--format", help="text or json")] = "text",
 ) -> None:
     """Generate an LTM of N schemas in memory, parse it into the model and with Lark alone; print CPU

@@ -156,9 +156,11 @@ def measure(sizes: Sequence[int], ticks: int, seed: int) -> list[Row]:
 
 def bench_runtime(
     sizes: Annotated[
-        list[int] | None, typer.Option("--size", min=1, help="Concrete behaviours; repeat for several.")
+        list[int] | None, typer.Option("--size", min=1, max=1_000_000, help="Concrete behaviours; repeat for several.")
     ] = None,
-    ticks: Annotated[int, typer.Option(min=1, help="Ticks at 1,000 behaviours (scaled down above).")] = 200,
+    ticks: Annotated[
+        int, typer.Option(min=1, max=100_000, help="Ticks at 1,000 behaviours (scaled down above).")
+    ] = 200,
     seed: Annotated[int, typer.Option(min=0, help="Seed of the random distances.")] = 0,
     output: Annotated[str, typer.Option("--format", help="text or json")] = "text",
 ) -> None:

@@ -71,6 +71,11 @@ def invocations(project: Path) -> st.SearchStrategy[list[str]]:
                   st.one_of(st.text(alphabet="pushlipmovecl at01.;-N#", max_size=30),
                             st.sampled_from(["slip at 1", "push cup by 1 at", "mishear 2", "occlude mug from 0 for 1",
                                              "shove 5 N along 0 0 0 at 1 for 1", str(project / "binary.demo")]))),
+        st.tuples(st.just("bench"), st.just("runtime"), st.just("--size"), NUMBERS, st.just("--ticks"),
+                  st.sampled_from(["1", "0", "-1", "abc", "1e309"]), st.just("--seed"), NUMBERS,
+                  st.just("--format"), FORMATS),
+        st.tuples(st.just("bench"), st.just("parse"), st.just("--schemas"), NUMBERS, st.just("--repeat"),
+                  st.sampled_from(["1", "0", "-1", "abc"]), st.just("--format"), FORMATS),
         st.tuples(st.just("bench"), st.just("faults"), st.just("--trials"), st.sampled_from(["0", "-1", "abc", "1"]),
                   st.just("--only"), st.sampled_from(["nosuch", "tea", "pour,tea"])),
     ).map(lambda parts: [part for part in parts if part != ""])

@@ -61,6 +61,16 @@ def test_a_quoted_source_line_is_printed_as_written(tmp_path):
     assert "    root:x:0 [red]hi\n    ^\n" in result.stderr
 
 
+@pytest.mark.parametrize("flag", ["--check", "--write", None])
+def test_fmt_of_a_file_that_is_not_utf8_is_a_located_error(tmp_path, flag):
+    binary = tmp_path / "binary.kt"
+    binary.write_bytes(b"\x80\x00task")
+    result = runner.invoke(app, ["fmt", str(binary), *([flag] if flag else [])])
+    assert result.exit_code == 1
+    assert result.stderr.startswith(f"{binary}:1:1: a task file is UTF-8 text")
+    assert binary.read_bytes() == b"\x80\x00task"
+
+
 def test_fmt_prints_check_lists_write_rewrites(tmp_path):
     path = tmp_path / "t.kt"
     path.write_text("task   a .   % root\nopen a->x.y.\n")
