@@ -81,7 +81,7 @@ def invocations(project: Path) -> st.SearchStrategy[list[str]]:
     ).map(lambda parts: [part for part in parts if part != ""])
 
 
-@settings(FUZZ, max_examples=120)
+@settings(FUZZ, max_examples=300)
 @given(data=st.data())
 def test_random_flag_values_end_with_a_message_and_an_exit_code(project, data):
     args = data.draw(invocations(project))
