@@ -14,6 +14,10 @@ from cli.studio_cmd import studio
 from cli.teach_cmd import teach
 from ktdsl.blas_threads import use_one_blas_thread
 
+MUJOCO_GL_VALUES = ("", "egl", "osmesa", "glfw", "glx", "disable", "disabled", "off", "false", "0",
+                    "enable", "enabled", "on", "true", "1")
+"""What mujoco accepts in MUJOCO_GL on Linux; anything else makes ``import mujoco`` raise."""
+
 app = typer.Typer(
     name="kt",
     help="Teach a robot structured tasks by one kinesthetic demonstration, then run them.",
@@ -32,11 +36,6 @@ app.command()(teach)
 app.command()(run)
 app.command()(diff)
 app.command()(studio)
-
-
-MUJOCO_GL_VALUES = ("", "egl", "osmesa", "glfw", "glx", "disable", "disabled", "off", "false", "0",
-                    "enable", "enabled", "on", "true", "1")
-"""What mujoco accepts in MUJOCO_GL on Linux; anything else makes ``import mujoco`` raise."""
 
 
 @app.callback()

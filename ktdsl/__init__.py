@@ -6,9 +6,9 @@ simulation, Pinocchio control model, segmentation and motion primitives) →
 ``cli`` (the ``kt`` command).
 """
 
-__version__ = "0.1.0"
-
 import os
+
+__version__ = "0.1.0"
 
 # Pictures and video are rendered offscreen. mujoco picks its GL backend once, when it is first imported,
 # and the robot, studio and bench modules all import it, so the headless default is set here, before any

@@ -263,8 +263,7 @@ class RunRecorder:
         ended_at : when the run stopped, sim s. The world settles after it, but what is recorded here is
             how the run stood when it stopped, so it carries that time (the one the report gives).
         """
-        now = ended_at
-        self._end_arm_segment(now, session)
+        self._end_arm_segment(ended_at, session)
         self._arm = None
         wm, state = session.supervisor.wm, session.supervisor.state
         for node in wm:
@@ -276,7 +275,7 @@ class RunRecorder:
                 continue  # its parent never ran either: the parent is the one to report
             false = [condition_text(c) for c in _literals(node.releaser_model) if not _literal_holds(c, state)]
             why = f"{', '.join(false)} stayed false" if false else "its releaser never held"
-            self.causes.append(Cause(now, "never_enabled", None, node.target,
+            self.causes.append(Cause(ended_at, "never_enabled", None, node.target,
                                      f"{node.text} never became enabled: its releaser "
                                      f"{condition_text(node.releaser_model)} ({why})"))
 

@@ -90,12 +90,13 @@ def body_numerics(spec: mujoco.MjSpec, prefix: str, fields: str) -> Iterator[tup
 
     Checked for what every such numeric needs: one number per word of ``fields``, and a body NAME.
     """
+    count = len(fields.split())
     for numeric in spec.numerics:
         if not numeric.name.startswith(prefix):
             continue
         name, data = numeric.name[len(prefix) :], list(numeric.data)
-        if len(data) != len(fields.split()):
-            raise RobotError(f"numeric {numeric.name!r} needs {len(fields.split())} numbers: {fields}")
+        if len(data) != count:
+            raise RobotError(f"numeric {numeric.name!r} needs {count} numbers: {fields}")
         if spec.body(name) is None:
             raise RobotError(f"numeric {numeric.name!r} names an unknown body {name!r}")
         yield numeric.name, name, data
